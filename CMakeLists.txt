@@ -1,0 +1,90 @@
+cmake_minimum_required(VERSION 3.25)
+project(lfo VERSION 0.1.0
+        DESCRIPTION "Low-frequency oscillations of vibrated granular columns: EDMD simulator and continuum models"
+        LANGUAGES C CXX)   # C: FindHDF5 and SUNDIALS probe with C
+
+# ---------------------------------------------------------------------------------------------
+# Build settings
+# ---------------------------------------------------------------------------------------------
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type (Release by default)" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+# CI sets CI=true: warnings become errors there.
+if("$ENV{CI}" STREQUAL "true")
+  set(_lfo_werror_default ON)
+else()
+  set(_lfo_werror_default OFF)
+endif()
+option(LFO_WERROR "Treat compiler warnings as errors" ${_lfo_werror_default})
+option(LFO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(LFO_CHECK_INVARIANTS "Check engine invariants (overlap, box) at every event (slow)" OFF)
+option(LFO_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(LFO_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(LFO_BUILD_TOOLS "Build lfo-sim and lfo-model" ON)
+
+add_library(lfo_warnings INTERFACE)
+target_compile_options(lfo_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                       -Wno-sign-conversion $<$<BOOL:${LFO_WERROR}>:-Werror>)
+if(LFO_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# ---------------------------------------------------------------------------------------------
+# Dependencies: all from Debian's packages (.ci/install-deps.sh installs them), none vendored.
+# ---------------------------------------------------------------------------------------------
+find_package(tomlplusplus 3 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 2 REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(SUNDIALS 6 REQUIRED)
+find_package(GSL 2 REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED)           # headers only: Boost.Odeint
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET GLOBAL fftw3)   # Debian's FFTW has no CMake config
+find_package(Threads REQUIRED)
+
+# ---------------------------------------------------------------------------------------------
+# Components
+# ---------------------------------------------------------------------------------------------
+include(GNUInstallDirs)
+add_subdirectory(libmodel)
+add_subdirectory(libsim)
+if(LFO_BUILD_TOOLS)
+  add_subdirectory(tools)
+endif()
+if(LFO_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(LFO_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
+
+# ---------------------------------------------------------------------------------------------
+# Install: libraries, headers, tools, data and a CMake package (find_package(lfo) -> lfo::model, lfo::sim)
+# ---------------------------------------------------------------------------------------------
+include(CMakePackageConfigHelpers)
+install(TARGETS lfo_sim lfo_model lfo_warnings EXPORT lfoTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY libsim/include/ libmodel/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY data/configs DESTINATION ${CMAKE_INSTALL_DATADIR}/lfo)
+install(EXPORT lfoTargets NAMESPACE lfo:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lfo)
+configure_package_config_file(cmake/lfoConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/lfoConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lfo)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/lfoConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/lfoConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/lfoConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lfo)

@@ -1,0 +1,25 @@
+# libsim: the event-driven simulator (namespace lfo::sim).
+
+# The built-in default config is data/configs/column.toml, compiled in.
+file(READ ${PROJECT_SOURCE_DIR}/data/configs/column.toml LFO_DEFAULT_CONFIG_TEXT)
+configure_file(src/default_config.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/default_config.hpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/data/configs/column.toml)
+
+add_library(lfo_sim
+  src/config.cpp
+  src/drive.cpp
+  src/lattice.cpp
+  src/params.cpp
+)
+add_library(lfo::sim ALIAS lfo_sim)
+set_target_properties(lfo_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME lfo_sim)
+target_include_directories(lfo_sim
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_compile_features(lfo_sim PUBLIC cxx_std_20)
+target_link_libraries(lfo_sim
+  PUBLIC nlohmann_json::nlohmann_json
+  PRIVATE tomlplusplus::tomlplusplus $<BUILD_INTERFACE:lfo_warnings>)
+if(LFO_CHECK_INVARIANTS)
+  target_compile_definitions(lfo_sim PUBLIC LFO_CHECK_INVARIANTS=1)
+endif()

@@ -1,0 +1,65 @@
+// Reading and writing run configurations (TOML). The schema and every key's unit, default and
+// allowed range are documented in docs/config.md; the names are a public contract.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <variant>
+
+#include "lfo/sim/params.hpp"
+
+namespace lfo::sim {
+
+/// Bad input: one line that names the key, the value and the allowed range.
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Parses TOML text into validated parameters. `overrides` are "section.key=value" strings
+/// (the command line's --set); a value is read as TOML (number, bool, "string", [array]) and,
+/// if it is none of those, as a bare string. An override of one member of an exclusive group
+/// (particles.n / particles.filling; drive.omega / strength / gamma; the run-length keys)
+/// replaces the other members given in the file. `source` names the input in error messages.
+Params parse_config(std::string_view toml_text, std::span<const std::string> overrides = {},
+                    std::string_view source = "config");
+
+/// Reads and parses a config file; errors name the file.
+Params load_config(const std::filesystem::path& path, std::span<const std::string> overrides = {});
+
+/// The built-in default: data/configs/column.toml (the paper's column), compiled in.
+std::string_view default_config_text();
+Params default_config(std::span<const std::string> overrides = {});
+
+/// One key's value as the config holds it.
+using ConfigValue = std::variant<double, std::int64_t, bool, std::string>;
+using ConfigVisitor = std::function<void(std::string_view section, std::string_view key, const ConfigValue&)>;
+
+/// Calls `f` for every key of the resolved configuration, in documentation order: the one
+/// place that lists what a written config holds (to_toml and to_json both use it).
+void visit_config(const Params& p, const ConfigVisitor& f);
+
+/// The resolved configuration as JSON ({section: {key: value}}); a non-finite number as a string.
+nlohmann::json to_json(const Params& p);
+
+/// The derived quantities (ω, f, T, S, Γ, v0, α, N, times in t_g) as JSON; non-finite → null.
+nlohmann::json derived_json(const Params& p);
+
+/// The resolved configuration as TOML: every key with its value, runnable as it is, and
+/// parse_config(to_toml(p)) == p.
+std::string to_toml(const Params& p);
+
+/// Every valid "section.key" of the schema, in documentation order.
+std::span<const std::string_view> config_keys();
+
+/// Shortest text that reads back to the same double. `toml_float`: append ".0" to integral
+/// values so that TOML reads them back as floats (writers); messages use the plain form.
+std::string format_number(double x, bool toml_float = true);
+
+}  // namespace lfo::sim

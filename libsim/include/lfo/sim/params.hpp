@@ -1,0 +1,169 @@
+// Validated run parameters of libsim: one plain struct per concern.
+//
+// Units (physics.md §1.1): particle diameter d = 1, mass m = 1, time t_g = sqrt(d/g) for the
+// unit gravity g = 1. Lengths in d, times in t_g, angular frequencies in rad/t_g.
+// Frames: z is the lab frame; z = 0 is the mean floor position.
+//
+// These structs are filled and checked by lfo::sim::parse_config (config.hpp); code that builds
+// them by hand calls lfo::sim::resolve() to check them and compute the derived quantities.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace lfo::sim {
+
+enum class SideBoundary { wall, periodic };
+enum class ZBoundary { open, periodic };
+enum class DriveShape { biparabolic, sine, none };
+/// Treatment of the tangential part of a TC-elastic collision (physics.md §5) [PROPOSAL].
+enum class TcTangential { smooth, rough_elastic, keep };
+enum class InitKind { lattice };
+/// Which of omega, strength (S), gamma (Γ) set the drive frequency in the config.
+enum class FrequencyKey { omega, strength, gamma };
+/// Whether the run length was given in drive periods or in t_g.
+enum class RunUnit { periods, time };
+
+struct BoxParams {
+  double lx = 5.0;  ///< box width in x [d]
+  double ly = 5.0;  ///< box depth in y [d]
+  double lz = 0.0;  ///< box height [d], only for a periodic z
+  SideBoundary x = SideBoundary::wall;
+  SideBoundary y = SideBoundary::wall;
+  ZBoundary z = ZBoundary::open;
+
+  bool operator==(const BoxParams&) const = default;
+};
+
+struct ParticleParams {
+  std::int64_t n = 0;      ///< number of particles N (derived from filling if that was given)
+  double filling = 0.0;    ///< F = N/(l_x l_y); 0 when n was given
+  bool n_from_filling = false;
+  bool rough = true;       ///< false: smooth spheres (no tangential impulse, spins constant)
+  double inertia_factor = 0.4;  ///< q = I/(m a²), 2/5 for a solid sphere
+
+  bool operator==(const ParticleParams&) const = default;
+};
+
+struct DriveParams {
+  DriveShape shape = DriveShape::biparabolic;
+  double amplitude = 0.0;  ///< A [d]
+  double omega = 0.0;      ///< ω [rad/t_g] (derived when S or Γ was given)
+  FrequencyKey frequency_key = FrequencyKey::omega;
+  double frequency_value = 0.0;  ///< the value of that key as given (for writing the config back)
+
+  bool operator==(const DriveParams&) const = default;
+};
+
+/// Walton's rough-sphere collision parameters (physics.md §4) and the TC model (§5).
+struct CollisionParams {
+  double e_n = 0.95;    ///< normal restitution e_n
+  double beta0 = 0.95;  ///< tangential restitution β0 of sticking contacts (Walton: −1 smooth, +1 rough elastic)
+  double mu = 0.1;      ///< Coulomb friction μ (may be +inf: no sliding)
+  double t_c = 1e-6;    ///< TC contact duration [t_g]; 0 switches the TC model off
+  TcTangential tc_tangential = TcTangential::smooth;
+
+  bool operator==(const CollisionParams&) const = default;
+};
+
+struct GravityParams {
+  double g = 1.0;  ///< gravitational acceleration [d/t_g²], acting along −z
+
+  bool operator==(const GravityParams&) const = default;
+};
+
+/// Initial state (physics.md §1.3) [PROPOSAL: details of the perturbed low-density crystal].
+struct InitParams {
+  InitKind kind = InitKind::lattice;
+  double spacing = 1.25;          ///< simple-cubic lattice spacing [d]
+  double perturbation = 0.1;      ///< each site displaced uniformly in [−p, p]³ [d]
+  double temperature = 1.0;       ///< variance of each velocity component [d²/t_g²] (m = 1)
+  double rotational_temperature = 0.0;  ///< I ⟨w_k²⟩ per component; 0: no initial spin
+  std::optional<double> z0;       ///< lowest layer height [d]; unset: A + 1 (open box), a (periodic z)
+  std::uint64_t seed = 1;
+
+  bool operator==(const InitParams&) const = default;
+};
+
+/// Run length and sampling, in the unit the config used (`unit`): drive periods T when the run
+/// is given in periods, t_g otherwise. Derived holds the same times in t_g.
+struct RunParams {
+  RunUnit unit = RunUnit::periods;
+  double duration = 0.0;             ///< measured window after the transient
+  double transient = 0.0;            ///< transient before measurements start
+  double sample_interval = 0.0;      ///< time between samples
+  double checkpoint_interval = 0.0;  ///< simulated time between checkpoints; 0: only at the end and on signals
+
+  bool operator==(const RunParams&) const = default;
+};
+
+struct OutputParams {
+  double profile_bin = 0.25;       ///< bin width of the z profiles [d]
+  double snapshot_interval = 0.0;  ///< time between snapshots, in the run's unit; 0: none
+  bool fields = true;              ///< record the 2-D (x, z) fields
+
+  bool operator==(const OutputParams&) const = default;
+};
+
+/// Engine settings (physics.md §3.1, §3.3, §9) [PROPOSAL].
+struct EngineParams {
+  bool resting_guard = true;   ///< physics.md §3.3 resting-contact guard
+  double cell_size = 1.0;      ///< minimum cell side [d], ≥ 1
+
+  bool operator==(const EngineParams&) const = default;
+};
+
+/// Quantities derived from the parameters (physics.md §1.1, §2.1).
+struct Derived {
+  std::int64_t n = 0;         ///< particles
+  double omega = 0.0;         ///< ω [rad/t_g]
+  double frequency = 0.0;     ///< f = ω/2π [1/t_g]
+  double period = 0.0;        ///< T = 2π/ω [t_g]
+  double strength = 0.0;      ///< S = A²ω²/(g d)
+  double gamma = 0.0;         ///< Γ = Aω²/g
+  double v0 = 0.0;            ///< bi-parabolic maximum wall speed 8A/T [d/t_g]
+  double alpha = 0.0;         ///< bi-parabolic |wall acceleration| 32A/T² [d/t_g²]
+  double max_wall_speed = 0.0;
+  double max_wall_acceleration = 0.0;
+  double filling = 0.0;       ///< N/(l_x l_y)
+  double time_unit = 1.0;     ///< t_g per unit of the [run] times (T or 1)
+  double transient = 0.0;     ///< [t_g]
+  double duration = 0.0;      ///< measured window [t_g]
+  double t_end = 0.0;         ///< transient + duration [t_g]
+  double sample_interval = 0.0;      ///< [t_g]
+  double checkpoint_interval = 0.0;  ///< [t_g]
+  double snapshot_interval = 0.0;    ///< [t_g]
+  std::int64_t samples = 0;   ///< samples in the measured window
+
+  bool operator==(const Derived&) const = default;
+};
+
+struct Params {
+  BoxParams box;
+  ParticleParams particles;
+  DriveParams drive;
+  CollisionParams collision;
+  CollisionParams wall_collision;
+  GravityParams gravity;
+  InitParams init;
+  RunParams run;
+  OutputParams output;
+  EngineParams engine;
+  Derived derived;  ///< filled by resolve()
+
+  bool operator==(const Params&) const = default;
+};
+
+/// Checks cross-parameter constraints and fills `p.derived`. Throws ConfigError (config.hpp)
+/// naming the key and the allowed range when something is inconsistent.
+void resolve(Params& p);
+
+std::string_view to_string(SideBoundary b);
+std::string_view to_string(ZBoundary b);
+std::string_view to_string(DriveShape s);
+std::string_view to_string(TcTangential t);
+std::string_view to_string(InitKind k);
+
+}  // namespace lfo::sim

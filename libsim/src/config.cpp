@@ -1,0 +1,528 @@
+#include "lfo/sim/config.hpp"
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <type_traits>
+#include <variant>
+#include <sstream>
+#include <toml++/toml.h>
+#include <vector>
+
+#include "default_config.hpp"  // generated: kDefaultConfigText
+
+namespace lfo::sim {
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// The schema: every section and key (docs/config.md documents each one).
+// ---------------------------------------------------------------------------------------------
+constexpr std::array<std::string_view, 46> kKeys = {
+    "box.lx", "box.ly", "box.lz", "box.x", "box.y", "box.z",
+    "particles.n", "particles.filling", "particles.rough", "particles.inertia_factor",
+    "drive.shape", "drive.amplitude", "drive.omega", "drive.strength", "drive.gamma",
+    "collision.normal_restitution", "collision.tangential_restitution", "collision.friction",
+    "collision.tc", "collision.tc_tangential",
+    "wall_collision.normal_restitution", "wall_collision.tangential_restitution",
+    "wall_collision.friction", "wall_collision.tc", "wall_collision.tc_tangential",
+    "gravity.g",
+    "init.kind", "init.spacing", "init.perturbation", "init.temperature",
+    "init.rotational_temperature", "init.z0", "init.seed",
+    "run.periods", "run.transient_periods", "run.duration", "run.transient",
+    "run.sample_interval", "run.checkpoint_interval",
+    "output.profile_bin", "output.snapshot_interval", "output.fields",
+    "engine.resting_guard", "engine.cell_size",
+    // keep the count above in step
+    "", ""};
+
+std::span<const std::string_view> keys() { return {kKeys.data(), kKeys.size() - 2}; }
+
+/// Groups of keys of which at most one may be given; an override of one member replaces the others.
+constexpr std::array<std::array<std::string_view, 3>, 4> kExclusive = {{
+    {"particles.n", "particles.filling", ""},
+    {"drive.omega", "drive.strength", "drive.gamma"},
+    {"run.periods", "run.duration", ""},
+    {"run.transient_periods", "run.transient", ""},
+}};
+
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0u : 1u)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+std::string nearest(std::string_view word, const std::vector<std::string>& candidates) {
+  std::string best;
+  std::size_t best_d = std::string::npos;
+  for (const auto& c : candidates) {
+    const std::size_t d = edit_distance(word, c);
+    if (d < best_d) best_d = d, best = c;
+  }
+  return best;
+}
+
+std::vector<std::string> sections() {
+  std::vector<std::string> out;
+  for (auto k : keys()) {
+    std::string s(k.substr(0, k.find('.')));
+    if (std::find(out.begin(), out.end(), s) == out.end()) out.push_back(s);
+  }
+  return out;
+}
+
+bool known_key(std::string_view full) { return std::find(keys().begin(), keys().end(), full) != keys().end(); }
+
+/// Reads one config; every error message starts with the source name.
+class Reader {
+ public:
+  Reader(toml::table& root, std::string source) : root_(root), src_(std::move(source)) {}
+
+  [[noreturn]] void fail(const std::string& msg) const { throw ConfigError(src_ + ": " + msg); }
+
+  void check_schema() const {
+    const auto secs = sections();
+    for (auto&& [sk, node] : root_) {
+      const std::string sec(sk.str());
+      if (std::find(secs.begin(), secs.end(), sec) == secs.end()) {
+        if (!node.is_table())
+          fail("unknown top-level key '" + sec + "': every key belongs to a section (did you mean [" +
+               nearest(sec, secs) + "]?)");
+        fail("unknown section [" + sec + "] (did you mean [" + nearest(sec, secs) + "]?)");
+      }
+      const toml::table* tbl = node.as_table();
+      if (!tbl) fail("'" + sec + "' must be a section [" + sec + "], not a value");
+      for (auto&& [kk, _] : *tbl) {
+        const std::string full = sec + "." + std::string(kk.str());
+        if (!known_key(full)) {
+          std::vector<std::string> all(keys().begin(), keys().end());
+          fail("unknown key '" + full + "' (did you mean '" + nearest(full, all) + "'?)");
+        }
+      }
+    }
+  }
+
+  const toml::node* node(std::string_view full) const {
+    const auto dot = full.find('.');
+    const toml::table* sec = root_[full.substr(0, dot)].as_table();
+    if (!sec) return nullptr;
+    return sec->get(full.substr(dot + 1));
+  }
+  bool has(std::string_view full) const { return node(full) != nullptr; }
+
+  static std::string show(const toml::node& n) {
+    if (auto s = n.as_string()) return '"' + s->get() + '"';
+    if (auto f = n.as_floating_point()) return format_number(f->get(), false);
+    if (auto i = n.as_integer()) return std::to_string(i->get());
+    if (auto b = n.as_boolean()) return b->get() ? "true" : "false";
+    if (n.is_array()) return "an array";
+    if (n.is_table()) return "a table";
+    return "a date/time";
+  }
+
+  /// A real number in [lo, hi] (open ends where lo_open / hi_open).
+  double number(std::string_view full, double def, double lo, double hi, bool lo_open = false,
+                bool hi_open = false, bool required = false, std::string_view what = "") const {
+    const toml::node* n = node(full);
+    if (!n) {
+      if (required) fail("missing required key '" + std::string(full) + "'" + (what.empty() ? "" : " (" + std::string(what) + ")"));
+      return def;
+    }
+    if (!n->is_number()) fail(std::string(full) + " must be a number, got " + show(*n));
+    const double x = n->value<double>().value();
+    const bool ok = !std::isnan(x) && (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
+    if (!ok) fail(std::string(full) + " = " + show(*n) + " is out of range: allowed " + range(lo, hi, lo_open, hi_open));
+    return x;
+  }
+
+  std::int64_t integer(std::string_view full, std::int64_t def, std::int64_t lo, std::int64_t hi) const {
+    const toml::node* n = node(full);
+    if (!n) return def;
+    if (!n->is_integer()) fail(std::string(full) + " must be an integer, got " + show(*n));
+    const std::int64_t x = n->value<std::int64_t>().value();
+    if (x < lo || x > hi)
+      fail(std::string(full) + " = " + show(*n) + " is out of range: allowed " + std::to_string(lo) + " ≤ " +
+           std::string(full) + " ≤ " + std::to_string(hi));
+    return x;
+  }
+
+  bool boolean(std::string_view full, bool def) const {
+    const toml::node* n = node(full);
+    if (!n) return def;
+    if (!n->is_boolean()) fail(std::string(full) + " must be true or false, got " + show(*n));
+    return n->value<bool>().value();
+  }
+
+  template <class E, std::size_t K>
+  E choice(std::string_view full, E def, const std::array<std::pair<std::string_view, E>, K>& opts) const {
+    const toml::node* n = node(full);
+    if (!n) return def;
+    std::string allowed;
+    for (auto& [name, _] : opts) allowed += (allowed.empty() ? "\"" : ", \"") + std::string(name) + "\"";
+    const auto s = n->value<std::string>();
+    if (n->is_string())
+      for (auto& [name, val] : opts)
+        if (*s == name) return val;
+    fail(std::string(full) + " must be one of " + allowed + "; got " + show(*n));
+  }
+
+ private:
+  static std::string range(double lo, double hi, bool lo_open, bool hi_open) {
+    const bool has_lo = std::isfinite(lo), has_hi = std::isfinite(hi);
+    std::string s;
+    if (has_lo && has_hi)
+      return (lo_open ? "(" : "[") + format_number(lo, false) + ", " + format_number(hi, false) + (hi_open ? ")" : "]");
+    if (has_lo) return std::string(lo_open ? "> " : "≥ ") + format_number(lo, false);
+    if (has_hi) return std::string(hi_open ? "< " : "≤ ") + format_number(hi, false);
+    return "any number";
+  }
+
+  toml::table& root_;
+  std::string src_;
+};
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+constexpr std::array<std::pair<std::string_view, SideBoundary>, 2> kSide = {
+    {{"wall", SideBoundary::wall}, {"periodic", SideBoundary::periodic}}};
+constexpr std::array<std::pair<std::string_view, ZBoundary>, 2> kZ = {
+    {{"open", ZBoundary::open}, {"periodic", ZBoundary::periodic}}};
+constexpr std::array<std::pair<std::string_view, DriveShape>, 3> kShape = {
+    {{"biparabolic", DriveShape::biparabolic}, {"sine", DriveShape::sine}, {"none", DriveShape::none}}};
+constexpr std::array<std::pair<std::string_view, TcTangential>, 3> kTcTan = {
+    {{"smooth", TcTangential::smooth}, {"rough_elastic", TcTangential::rough_elastic}, {"keep", TcTangential::keep}}};
+constexpr std::array<std::pair<std::string_view, InitKind>, 1> kInit = {{{"lattice", InitKind::lattice}}};
+
+CollisionParams read_collision(const Reader& r, const std::string& sec, const CollisionParams& def) {
+  CollisionParams c;
+  c.e_n = r.number(sec + ".normal_restitution", def.e_n, 0.0, 1.0);
+  c.beta0 = r.number(sec + ".tangential_restitution", def.beta0, -1.0, 1.0);
+  c.mu = r.number(sec + ".friction", def.mu, 0.0, kInf);
+  c.t_c = r.number(sec + ".tc", def.t_c, 0.0, kInf, false, true);
+  c.tc_tangential = r.choice(sec + ".tc_tangential", def.tc_tangential, kTcTan);
+  return c;
+}
+
+/// Parses "section.key=value" and stores it in the table.
+void apply_override(toml::table& root, const std::string& ov, const std::string& source) {
+  const auto eq = ov.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw ConfigError(source + ": --set '" + ov + "' must have the form section.key=value");
+  std::string key = ov.substr(0, eq);
+  const std::string text = ov.substr(eq + 1);
+  key.erase(0, key.find_first_not_of(" \t"));
+  key.erase(key.find_last_not_of(" \t") + 1);
+  const auto dot = key.find('.');
+  if (dot == std::string::npos || dot == 0 || dot + 1 == key.size())
+    throw ConfigError(source + ": --set key '" + key + "' must have the form section.key (e.g. drive.strength)");
+  if (!known_key(key)) {
+    std::vector<std::string> all(keys().begin(), keys().end());
+    throw ConfigError(source + ": unknown key '" + key + "' in --set (did you mean '" + nearest(key, all) + "'?)");
+  }
+  const std::string sec = key.substr(0, dot), name = key.substr(dot + 1);
+  if (!root.contains(sec)) root.insert(sec, toml::table{});
+  toml::table* tbl = root[sec].as_table();
+  if (!tbl) throw ConfigError(source + ": '" + sec + "' must be a section");
+  // An override of one member of an exclusive group replaces the other members.
+  for (const auto& group : kExclusive)
+    if (std::find(group.begin(), group.end(), key) != group.end())
+      for (auto other : group)
+        if (!other.empty() && other != key) tbl->erase(other.substr(other.find('.') + 1));
+  toml::table parsed;
+  try {
+    parsed = toml::parse("v = " + text);
+  } catch (const toml::parse_error&) {
+    parsed = toml::table{};
+    parsed.insert("v", text);  // a bare word such as sine or periodic
+  }
+  tbl->insert_or_assign(name, *parsed.get("v"));
+}
+
+}  // namespace
+
+std::span<const std::string_view> config_keys() { return keys(); }
+
+std::string format_number(double x, bool toml_float) {
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  if (std::isnan(x)) return "nan";
+  std::array<char, 64> buf{};
+  auto res = std::to_chars(buf.data(), buf.data() + buf.size(), x);
+  std::string s(buf.data(), res.ptr);
+  // TOML needs a '.' or an exponent to read a float back as a float.
+  if (toml_float && s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s;
+}
+
+Params parse_config(std::string_view toml_text, std::span<const std::string> overrides, std::string_view source) {
+  const std::string src(source);
+  toml::table root;
+  try {
+    root = toml::parse(toml_text, src);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream os;
+    os << src << ":" << e.source().begin.line << ":" << e.source().begin.column << ": TOML syntax error: "
+       << e.description();
+    throw ConfigError(os.str());
+  }
+  for (const auto& ov : overrides) apply_override(root, ov, src);
+
+  Reader r(root, src);
+  r.check_schema();
+  for (const auto& group : kExclusive) {
+    int given = 0;
+    std::string names;
+    for (auto k : group)
+      if (!k.empty()) {
+        given += r.has(k) ? 1 : 0;
+        names += (names.empty() ? "" : " or ") + std::string(k);
+      }
+    if (given > 1) r.fail("give only one of " + names);
+  }
+
+  Params p;
+  // [box]
+  p.box.x = r.choice("box.x", SideBoundary::wall, kSide);
+  p.box.y = r.choice("box.y", SideBoundary::wall, kSide);
+  p.box.z = r.choice("box.z", ZBoundary::open, kZ);
+  p.box.lx = r.number("box.lx", 0.0, 1.0, kInf, false, false, true, "box width in diameters, ≥ 1");
+  p.box.ly = r.number("box.ly", 0.0, 1.0, kInf, false, false, true, "box depth in diameters, ≥ 1");
+  if (p.box.z == ZBoundary::periodic)
+    p.box.lz = r.number("box.lz", 0.0, 3.0, kInf, false, false, true, "periodic box height in diameters, ≥ 3");
+  else if (r.has("box.lz"))
+    r.fail("box.lz is only allowed with box.z = \"periodic\" (the open box is infinitely tall)");
+
+  // [particles]
+  if (r.has("particles.n")) {
+    p.particles.n = r.integer("particles.n", 0, 1, std::int64_t{1} << 40);
+  } else if (r.has("particles.filling")) {
+    p.particles.filling = r.number("particles.filling", 0.0, 0.0, kInf, true);
+    p.particles.n_from_filling = true;
+  } else {
+    r.fail("missing required key 'particles.n' or 'particles.filling' (number of particles, or N/(lx ly))");
+  }
+  p.particles.rough = r.boolean("particles.rough", true);
+  p.particles.inertia_factor = r.number("particles.inertia_factor", 0.4, 0.0, 2.0 / 3.0, true, false);
+
+  // [drive]
+  p.drive.shape = r.choice("drive.shape", DriveShape::biparabolic, kShape);
+  if (p.drive.shape == DriveShape::none) {
+    for (auto k : {"drive.amplitude", "drive.omega", "drive.strength", "drive.gamma"})
+      if (r.has(k)) r.fail(std::string(k) + " is not allowed with drive.shape = \"none\"");
+  } else {
+    p.drive.amplitude = r.number("drive.amplitude", 0.0, 0.0, kInf, true, true, true, "drive amplitude A in diameters, > 0");
+    if (r.has("drive.omega")) {
+      p.drive.frequency_key = FrequencyKey::omega;
+      p.drive.frequency_value = r.number("drive.omega", 0.0, 0.0, kInf, true, true);
+    } else if (r.has("drive.strength")) {
+      p.drive.frequency_key = FrequencyKey::strength;
+      p.drive.frequency_value = r.number("drive.strength", 0.0, 0.0, kInf, true, true);
+    } else if (r.has("drive.gamma")) {
+      p.drive.frequency_key = FrequencyKey::gamma;
+      p.drive.frequency_value = r.number("drive.gamma", 0.0, 0.0, kInf, true, true);
+    } else {
+      r.fail("missing required key: one of drive.omega, drive.strength (S = A²ω²/gd) or drive.gamma (Γ = Aω²/g)");
+    }
+  }
+
+  // [collision], [wall_collision] (defaults: the paper's values, physics.md §1.3)
+  p.collision = read_collision(r, "collision", CollisionParams{});
+  p.wall_collision = read_collision(r, "wall_collision", p.collision);
+
+  // [gravity]
+  p.gravity.g = r.number("gravity.g", 1.0, 0.0, kInf, false, true);
+
+  // [init]
+  p.init.kind = r.choice("init.kind", InitKind::lattice, kInit);
+  p.init.spacing = r.number("init.spacing", 1.25, 1.0, kInf, false, true);
+  p.init.perturbation = r.number("init.perturbation", 0.1, 0.0, kInf, false, true);
+  p.init.temperature = r.number("init.temperature", 1.0, 0.0, kInf, false, true);
+  p.init.rotational_temperature = r.number("init.rotational_temperature", 0.0, 0.0, kInf, false, true);
+  if (r.has("init.z0")) p.init.z0 = r.number("init.z0", 0.0, -kInf, kInf, true, true);
+  p.init.seed = static_cast<std::uint64_t>(r.integer("init.seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
+
+  // [run]: lengths in drive periods (driven) or in t_g
+  const bool by_periods = r.has("run.periods") || r.has("run.transient_periods");
+  const bool by_time = r.has("run.duration") || r.has("run.transient");
+  if (by_periods && by_time)
+    r.fail("give the run length either in periods (run.periods, run.transient_periods) or in t_g "
+           "(run.duration, run.transient), not both");
+  if (by_periods && p.drive.shape == DriveShape::none)
+    r.fail("run.periods needs a drive; with drive.shape = \"none\" give run.duration in t_g");
+  if (!by_periods && !by_time) {
+    if (p.drive.shape == DriveShape::none) r.fail("missing required key 'run.duration' (measured time in t_g, > 0)");
+    r.fail("missing required key 'run.periods' (measured drive periods after the transient, > 0; or run.duration in t_g)");
+  }
+  p.run.unit = by_periods ? RunUnit::periods : RunUnit::time;
+  if (p.run.unit == RunUnit::periods) {
+    p.run.duration = r.number("run.periods", 0.0, 0.0, kInf, true, true, true, "measured drive periods after the transient, > 0");
+    p.run.transient = r.number("run.transient_periods", 0.0, 0.0, kInf, false, true);
+  } else {
+    p.run.duration = r.number("run.duration", 0.0, 0.0, kInf, true, true, true,
+                              "run.periods (drive periods) or run.duration (t_g), > 0");
+    p.run.transient = r.number("run.transient", 0.0, 0.0, kInf, false, true);
+  }
+  const double def_sample = p.drive.shape == DriveShape::none ? 0.1 : 0.05;
+  p.run.sample_interval = r.number("run.sample_interval", def_sample, 0.0, kInf, true, true);
+  p.run.checkpoint_interval = r.number("run.checkpoint_interval", 0.0, 0.0, kInf, false, true);
+
+  // [output]
+  p.output.profile_bin = r.number("output.profile_bin", 0.25, 0.0, kInf, true, true);
+  p.output.snapshot_interval = r.number("output.snapshot_interval", 0.0, 0.0, kInf, false, true);
+  p.output.fields = r.boolean("output.fields", true);
+
+  // [engine]
+  p.engine.resting_guard = r.boolean("engine.resting_guard", true);
+  p.engine.cell_size = r.number("engine.cell_size", 1.0, 1.0, kInf, false, true);
+
+  try {
+    resolve(p);  // converts periods to t_g and checks the cross-key constraints
+  } catch (const ConfigError& e) {
+    throw ConfigError(src + ": " + e.what());
+  }
+  return p;
+}
+
+Params load_config(const std::filesystem::path& path, std::span<const std::string> overrides) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError(path.string() + ": cannot open config file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse_config(ss.str(), overrides, path.string());
+}
+
+std::string_view default_config_text() { return kDefaultConfigText; }
+
+Params default_config(std::span<const std::string> overrides) {
+  return parse_config(default_config_text(), overrides, "built-in default (data/configs/column.toml)");
+}
+
+void visit_config(const Params& p, const ConfigVisitor& f) {
+  const bool periods = p.run.unit == RunUnit::periods;
+  auto str = [](auto e) { return ConfigValue{std::string(to_string(e))}; };
+  f("box", "lx", p.box.lx);
+  f("box", "ly", p.box.ly);
+  if (p.box.z == ZBoundary::periodic) f("box", "lz", p.box.lz);
+  f("box", "x", str(p.box.x));
+  f("box", "y", str(p.box.y));
+  f("box", "z", str(p.box.z));
+  if (p.particles.n_from_filling) f("particles", "filling", p.particles.filling);
+  else f("particles", "n", p.particles.n);
+  f("particles", "rough", p.particles.rough);
+  f("particles", "inertia_factor", p.particles.inertia_factor);
+  f("drive", "shape", str(p.drive.shape));
+  if (p.drive.shape != DriveShape::none) {
+    f("drive", "amplitude", p.drive.amplitude);
+    const char* fk = p.drive.frequency_key == FrequencyKey::omega      ? "omega"
+                     : p.drive.frequency_key == FrequencyKey::strength ? "strength"
+                                                                       : "gamma";
+    f("drive", fk, p.drive.frequency_value);
+  }
+  for (auto [sec, c] : {std::pair{"collision", &p.collision}, std::pair{"wall_collision", &p.wall_collision}}) {
+    f(sec, "normal_restitution", c->e_n);
+    f(sec, "tangential_restitution", c->beta0);
+    f(sec, "friction", c->mu);
+    f(sec, "tc", c->t_c);
+    f(sec, "tc_tangential", str(c->tc_tangential));
+  }
+  f("gravity", "g", p.gravity.g);
+  f("init", "kind", str(p.init.kind));
+  f("init", "spacing", p.init.spacing);
+  f("init", "perturbation", p.init.perturbation);
+  f("init", "temperature", p.init.temperature);
+  f("init", "rotational_temperature", p.init.rotational_temperature);
+  if (p.init.z0) f("init", "z0", *p.init.z0);
+  f("init", "seed", static_cast<std::int64_t>(p.init.seed));
+  f("run", periods ? "periods" : "duration", p.run.duration);
+  f("run", periods ? "transient_periods" : "transient", p.run.transient);
+  f("run", "sample_interval", p.run.sample_interval);
+  f("run", "checkpoint_interval", p.run.checkpoint_interval);
+  f("output", "profile_bin", p.output.profile_bin);
+  f("output", "snapshot_interval", p.output.snapshot_interval);
+  f("output", "fields", p.output.fields);
+  f("engine", "resting_guard", p.engine.resting_guard);
+  f("engine", "cell_size", p.engine.cell_size);
+}
+
+std::string to_toml(const Params& p) {
+  std::ostringstream os;
+  os << "# lfo resolved configuration: every key with the value used; runnable as it is.\n";
+  std::string current;
+  visit_config(p, [&](std::string_view sec, std::string_view key, const ConfigValue& v) {
+    if (sec != current) {
+      os << (current.empty() ? "" : "\n") << "[" << sec << "]\n";
+      current = sec;
+    }
+    os << key << " = ";
+    std::visit(
+        [&](const auto& x) {
+          using T = std::decay_t<decltype(x)>;
+          if constexpr (std::is_same_v<T, double>) os << format_number(x);
+          else if constexpr (std::is_same_v<T, bool>) os << (x ? "true" : "false");
+          else if constexpr (std::is_same_v<T, std::string>) os << '"' << x << '"';
+          else os << x;
+        },
+        v);
+    os << "\n";
+  });
+  return os.str();
+}
+
+nlohmann::json to_json(const Params& p) {
+  nlohmann::json j = nlohmann::json::object();
+  visit_config(p, [&](std::string_view sec, std::string_view key, const ConfigValue& v) {
+    std::visit(
+        [&](const auto& x) {
+          using T = std::decay_t<decltype(x)>;
+          // JSON has no infinity: a non-finite number (friction = inf) is written as a string.
+          if constexpr (std::is_same_v<T, double>) {
+            if (std::isfinite(x)) j[std::string(sec)][std::string(key)] = x;
+            else j[std::string(sec)][std::string(key)] = format_number(x);
+          } else {
+            j[std::string(sec)][std::string(key)] = x;
+          }
+        },
+        v);
+  });
+  return j;
+}
+
+nlohmann::json derived_json(const Params& p) {
+  const Derived& d = p.derived;
+  auto finite = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
+  nlohmann::json j;
+  j["n"] = d.n;
+  j["filling"] = d.filling;
+  if (p.drive.shape != DriveShape::none) {
+    j["omega"] = d.omega;
+    j["frequency"] = d.frequency;
+    j["period"] = d.period;
+    j["strength"] = finite(d.strength);
+    j["gamma"] = finite(d.gamma);
+    if (p.drive.shape == DriveShape::biparabolic) {
+      j["v0"] = d.v0;
+      j["alpha"] = d.alpha;
+    }
+    j["max_wall_speed"] = d.max_wall_speed;
+    j["max_wall_acceleration"] = d.max_wall_acceleration;
+  }
+  j["transient"] = d.transient;
+  j["duration"] = d.duration;
+  j["t_end"] = d.t_end;
+  j["sample_interval"] = d.sample_interval;
+  j["checkpoint_interval"] = d.checkpoint_interval;
+  j["snapshot_interval"] = d.snapshot_interval;
+  j["samples"] = d.samples;
+  return j;
+}
+
+}  // namespace lfo::sim

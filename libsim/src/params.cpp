@@ -1,0 +1,145 @@
+#include "lfo/sim/params.hpp"
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "lfo/sim/config.hpp"
+#include "lfo/sim/drive.hpp"
+#include "lfo/sim/lattice.hpp"
+
+namespace lfo::sim {
+namespace {
+
+[[noreturn]] void fail(const std::string& msg) { throw ConfigError(msg); }
+std::string num(double x) { return format_number(x, false); }
+
+/// Angular frequency from whichever of ω, S, Γ was given (physics.md §1.1):
+/// S = A²ω²/(g d), Γ = Aω²/g  ⇒  ω = sqrt(S g d)/A = sqrt(Γ g/A).
+double omega_from(const DriveParams& d, double g) {
+  switch (d.frequency_key) {
+    case FrequencyKey::omega: return d.frequency_value;
+    case FrequencyKey::strength:
+      if (!(g > 0)) fail("drive.strength needs gravity.g > 0 (S = A²ω²/(g d)); give drive.omega instead");
+      return std::sqrt(d.frequency_value * g) / d.amplitude;
+    case FrequencyKey::gamma:
+      if (!(g > 0)) fail("drive.gamma needs gravity.g > 0 (Γ = Aω²/g); give drive.omega instead");
+      return std::sqrt(d.frequency_value * g / d.amplitude);
+  }
+  return 0.0;
+}
+
+}  // namespace
+
+void resolve(Params& p) {
+  Derived& d = p.derived;
+  d = Derived{};
+  const double g = p.gravity.g;
+
+  // Box and boundaries.
+  if (p.box.z == ZBoundary::periodic) {
+    if (g != 0.0) fail("box.z = \"periodic\" needs gravity.g = 0 (got " + num(g) + "); it is for bulk tests");
+    if (p.drive.shape != DriveShape::none) fail("box.z = \"periodic\" needs drive.shape = \"none\"; it is for bulk tests");
+  }
+  const double cell = p.engine.cell_size;
+  auto check_extent = [&](const char* key, double l, bool periodic) {
+    if (periodic && l < 3.0 * cell)
+      fail(std::string(key) + " = " + num(l) + " is out of range for a periodic side: allowed ≥ 3 × engine.cell_size = " +
+           num(3.0 * cell));
+    if (!periodic && l < 1.0) fail(std::string(key) + " = " + num(l) + " is out of range: allowed ≥ 1 (one diameter)");
+  };
+  check_extent("box.lx", p.box.lx, p.box.x == SideBoundary::periodic);
+  check_extent("box.ly", p.box.ly, p.box.y == SideBoundary::periodic);
+  if (p.box.z == ZBoundary::periodic) check_extent("box.lz", p.box.lz, true);
+
+  // Particles: N = F l_x l_y (physics.md §1.2).
+  const double base = p.box.lx * p.box.ly;
+  if (p.particles.n_from_filling) {
+    const double n = std::round(p.particles.filling * base);
+    if (n < 1.0)
+      fail("particles.filling = " + num(p.particles.filling) + " gives no particle in a " + num(p.box.lx) + " × " +
+           num(p.box.ly) + " box: allowed ≥ " + num(0.5 / base));
+    p.particles.n = static_cast<std::int64_t>(n);
+  }
+  d.n = p.particles.n;
+  d.filling = static_cast<double>(d.n) / base;
+
+  // Drive (physics.md §1.1, §2.1).
+  if (p.drive.shape != DriveShape::none) {
+    d.omega = omega_from(p.drive, g);
+    if (!std::isfinite(d.omega) || !(d.omega > 0)) fail("drive frequency gives ω = " + num(d.omega) + ": allowed ω > 0");
+    const Drive drive(p.drive.shape, p.drive.amplitude, d.omega);
+    const double A = p.drive.amplitude;
+    d.frequency = d.omega / (2.0 * std::numbers::pi);
+    d.period = drive.period();
+    d.strength = g > 0 ? A * A * d.omega * d.omega / g : std::numeric_limits<double>::infinity();
+    d.gamma = g > 0 ? A * d.omega * d.omega / g : std::numeric_limits<double>::infinity();
+    d.v0 = 8.0 * A / d.period;
+    d.alpha = 32.0 * A / (d.period * d.period);
+    d.max_wall_speed = drive.max_speed();
+    d.max_wall_acceleration = drive.max_acceleration();
+  }
+  p.drive.omega = d.omega;
+
+  // Initial lattice (physics.md §1.3) [PROPOSAL].
+  const double min_spacing = 1.0 + 2.0 * p.init.perturbation;
+  if (p.init.spacing < min_spacing)
+    fail("init.spacing = " + num(p.init.spacing) + " is too small for init.perturbation = " + num(p.init.perturbation) +
+         ": allowed init.spacing ≥ 1 + 2 × perturbation = " + num(min_spacing) + " (no initial overlaps)");
+  const LatticeShape shape = lattice_shape(p);
+  if (shape.nx < 1 || shape.ny < 1)
+    fail("init.perturbation = " + num(p.init.perturbation) + " leaves no room for a lattice site across the box: allowed ≤ " +
+         num(0.5 * (std::min(p.box.lx, p.box.ly) - 1.0)));
+  if (p.box.z == ZBoundary::periodic && shape.nx * shape.ny * shape.nz_max < d.n)
+    fail("particles: N = " + std::to_string(d.n) + " does not fit the initial lattice of the periodic box (at most " +
+         std::to_string(shape.nx * shape.ny * shape.nz_max) + " sites with init.spacing = " + num(p.init.spacing) + ")");
+
+  if (p.box.z == ZBoundary::open && p.init.z0) {
+    const double lowest = p.drive.amplitude + 0.5 + p.init.perturbation;
+    if (*p.init.z0 < lowest)
+      fail("init.z0 = " + num(*p.init.z0) + " is out of range: allowed ≥ A + a + init.perturbation = " + num(lowest) +
+           " (above the highest floor position)");
+  }
+
+  // Times: [run] and output intervals are in periods when the run is given in periods.
+  if (p.run.unit == RunUnit::periods && p.drive.shape == DriveShape::none)
+    fail("run.periods needs a drive; with drive.shape = \"none\" give run.duration in t_g");
+  d.time_unit = p.run.unit == RunUnit::periods ? d.period : 1.0;
+  d.transient = p.run.transient * d.time_unit;
+  d.duration = p.run.duration * d.time_unit;
+  d.t_end = d.transient + d.duration;
+  d.sample_interval = p.run.sample_interval * d.time_unit;
+  d.checkpoint_interval = p.run.checkpoint_interval * d.time_unit;
+  d.snapshot_interval = p.output.snapshot_interval * d.time_unit;
+  if (p.run.sample_interval > p.run.duration)
+    fail("run.sample_interval = " + num(p.run.sample_interval) + " is out of range: allowed ≤ the measured window (" +
+         num(p.run.duration) + ")");
+  // Samples at t_k = transient + k Δt, t_k < t_end; a window that is a whole number of intervals
+  // (20000 T / 0.05 T) gives exactly that number.
+  d.samples = static_cast<std::int64_t>(std::floor(p.run.duration / p.run.sample_interval * (1.0 + 1e-12)));
+  if (d.samples > (std::int64_t{1} << 34))
+    fail("run.sample_interval = " + num(p.run.sample_interval) + " gives " + std::to_string(d.samples) +
+         " samples: allowed at most 2^34");
+}
+
+std::string_view to_string(SideBoundary b) { return b == SideBoundary::wall ? "wall" : "periodic"; }
+std::string_view to_string(ZBoundary b) { return b == ZBoundary::open ? "open" : "periodic"; }
+std::string_view to_string(DriveShape s) {
+  switch (s) {
+    case DriveShape::biparabolic: return "biparabolic";
+    case DriveShape::sine: return "sine";
+    case DriveShape::none: return "none";
+  }
+  return "?";
+}
+std::string_view to_string(TcTangential t) {
+  switch (t) {
+    case TcTangential::smooth: return "smooth";
+    case TcTangential::rough_elastic: return "rough_elastic";
+    case TcTangential::keep: return "keep";
+  }
+  return "?";
+}
+std::string_view to_string(InitKind) { return "lattice"; }
+
+}  // namespace lfo::sim

@@ -1,0 +1,32 @@
+# GoogleTest suites mirroring libsim/ and libmodel/. Fast tests run by default;
+# long physics checks carry the label `validation` (ctest -L validation).
+include(GoogleTest)
+
+function(lfo_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main lfo_warnings)
+  target_compile_definitions(${name} PRIVATE LFO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                             LFO_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  if(T_LABELS)
+    gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endif()
+endfunction()
+
+lfo_add_test(test_sim_config SOURCES sim/test_config.cpp LIBS lfo::sim)
+lfo_add_test(test_sim_drive SOURCES sim/test_drive.cpp LIBS lfo::sim)
+lfo_add_test(test_sim_lattice SOURCES sim/test_lattice.cpp LIBS lfo::sim)
+lfo_add_test(test_model_models SOURCES model/test_models.cpp LIBS lfo::model)
+
+# The command-line tools: exit codes and one-line errors.
+if(LFO_BUILD_TOOLS)
+  add_test(NAME cli.check_default COMMAND lfo-sim check)
+  add_test(NAME cli.check_column COMMAND lfo-sim check ${PROJECT_SOURCE_DIR}/data/configs/column.toml --json)
+  add_test(NAME cli.check_unknown_key COMMAND lfo-sim check --set drive.amplitde=2)
+  set_tests_properties(cli.check_unknown_key PROPERTIES WILL_FAIL TRUE)
+  add_test(NAME cli.exit_codes COMMAND ${CMAKE_COMMAND} -DLFO_SIM=$<TARGET_FILE:lfo-sim>
+           -DSRC=${PROJECT_SOURCE_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_work
+           -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/exit_codes.cmake)
+endif()

@@ -1,0 +1,296 @@
+// Config parsing, derived parameters (physics.md §1.1, §2.1) and every validation error path.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "lfo/sim/config.hpp"
+
+using namespace lfo::sim;
+
+namespace {
+
+const char* kMinimal = R"(
+[box]
+lx = 5.0
+ly = 5.0
+[particles]
+filling = 12.0
+[drive]
+amplitude = 1.0
+strength = 400.0
+[run]
+periods = 10.0
+)";
+
+const char* kBulk = R"(
+[box]
+lx = 10.0
+ly = 10.0
+lz = 10.0
+x = "periodic"
+y = "periodic"
+z = "periodic"
+[particles]
+n = 100
+[drive]
+shape = "none"
+[gravity]
+g = 0.0
+[run]
+duration = 5.0
+)";
+
+Params parse(const std::string& text, std::vector<std::string> sets = {}) { return parse_config(text, sets, "test.toml"); }
+
+/// The error message of parsing `text` with `sets`, or "" when it parses.
+std::string error_of(const std::string& text, std::vector<std::string> sets = {}) {
+  try {
+    parse(text, sets);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+}  // namespace
+
+TEST(ConfigDerived, ColumnFromStrength) {
+  const Params p = parse(kMinimal);
+  // S = A²ω²/g with A = 1, g = 1 → ω = √400 = 20 exactly (sqrt of a perfect square is exact).
+  EXPECT_EQ(p.derived.omega, 20.0);
+  EXPECT_EQ(p.derived.n, 300);  // N = F lx ly = 12·25
+  const double T = 2 * std::numbers::pi / 20.0;
+  // 1 ulp-level agreement: the same formulas evaluated in the same order.
+  EXPECT_DOUBLE_EQ(p.derived.period, T);
+  EXPECT_DOUBLE_EQ(p.derived.strength, 400.0);
+  EXPECT_DOUBLE_EQ(p.derived.gamma, 400.0);
+  EXPECT_DOUBLE_EQ(p.derived.v0, 8.0 / T);               // physics.md §2.1: v0 = 8A/T = (4/π) A ω
+  EXPECT_NEAR(p.derived.v0, 4.0 / std::numbers::pi * 20.0, 1e-12);
+  EXPECT_DOUBLE_EQ(p.derived.alpha, 32.0 / (T * T));     // α = 32A/T² = (8/π²) A ω²
+  EXPECT_NEAR(p.derived.alpha, 8.0 / (std::numbers::pi * std::numbers::pi) * 400.0, 1e-10);
+  // Run in periods: 10 T measured, 0.05 T sampling → exactly 200 samples.
+  EXPECT_EQ(p.derived.samples, 200);
+  EXPECT_DOUBLE_EQ(p.derived.duration, 10 * T);
+}
+
+TEST(ConfigDerived, GammaAndOmegaGiveTheSameDrive) {
+  // Γ = Aω²/g: A = 2, Γ = 8 → ω = 2; S = AΓ = 16.
+  const Params pg = parse(kMinimal, {"drive.amplitude=2.0", "drive.gamma=8.0"});
+  const Params po = parse(kMinimal, {"drive.amplitude=2.0", "drive.omega=2.0"});
+  EXPECT_DOUBLE_EQ(pg.derived.omega, 2.0);
+  EXPECT_DOUBLE_EQ(pg.derived.strength, 16.0);
+  EXPECT_DOUBLE_EQ(po.derived.gamma, 8.0);
+  EXPECT_DOUBLE_EQ(po.derived.strength, pg.derived.strength);
+}
+
+TEST(ConfigDerived, GravityEntersStrengthAndGamma) {
+  // S = A²ω²/(g d): with g = 4 the same S needs twice the ω.
+  const Params p = parse(kMinimal, {"gravity.g=4.0"});
+  EXPECT_DOUBLE_EQ(p.derived.omega, 40.0);
+  EXPECT_DOUBLE_EQ(p.derived.gamma, 400.0);
+}
+
+TEST(ConfigDerived, RunInTimeUnits) {
+  const Params p = parse(kMinimal, {"run.duration=100.0", "run.transient=10", "run.sample_interval=0.5"});
+  EXPECT_EQ(p.run.unit, RunUnit::time);
+  EXPECT_DOUBLE_EQ(p.derived.t_end, 110.0);
+  EXPECT_EQ(p.derived.samples, 200);
+}
+
+TEST(ConfigDefaults, PaperCollisionParametersAndWallInheritance) {
+  const Params p = parse(kMinimal, {"collision.friction=0.3"});
+  EXPECT_EQ(p.collision.e_n, 0.95);
+  EXPECT_EQ(p.collision.beta0, 0.95);
+  EXPECT_EQ(p.collision.mu, 0.3);
+  EXPECT_EQ(p.collision.t_c, 1e-6);
+  // [wall_collision] defaults to [collision]'s keys, one by one.
+  EXPECT_EQ(p.wall_collision, p.collision);
+  const Params q = parse(kMinimal, {"wall_collision.normal_restitution=0.5"});
+  EXPECT_EQ(q.wall_collision.e_n, 0.5);
+  EXPECT_EQ(q.wall_collision.mu, q.collision.mu);
+}
+
+TEST(ConfigDefaults, BuiltInDefaultIsThePapersColumn) {
+  const Params p = default_config();
+  EXPECT_EQ(p.box.lx, 5.0);
+  EXPECT_EQ(p.box.ly, 5.0);
+  EXPECT_EQ(p.derived.n, 300);
+  EXPECT_EQ(p.drive.amplitude, 1.0);
+  EXPECT_DOUBLE_EQ(p.derived.strength, 400.0);
+  EXPECT_EQ(p.drive.shape, DriveShape::biparabolic);
+  EXPECT_EQ(p.collision.e_n, 0.95);
+  EXPECT_EQ(p.collision.mu, 0.1);
+  EXPECT_EQ(p.collision.t_c, 1e-6);
+  EXPECT_TRUE(p.particles.rough);
+}
+
+TEST(ConfigRoundTrip, ResolvedTomlParsesToTheSameParameters) {
+  for (const auto& sets : std::vector<std::vector<std::string>>{
+           {},
+           {"drive.shape=sine", "drive.omega=7.3", "collision.friction=inf", "init.z0=3.5"},
+           {"run.duration=17.1", "run.transient=0.3", "run.sample_interval=0.01", "output.snapshot_interval=1.5"}}) {
+    const Params p = parse(kMinimal, sets);
+    const std::string text = to_toml(p);
+    const Params q = parse(text);
+    EXPECT_EQ(p, q) << text;
+    EXPECT_EQ(to_toml(q), text);
+  }
+  const Params bulk = parse(kBulk);
+  EXPECT_EQ(parse(to_toml(bulk)), bulk);
+}
+
+TEST(ConfigRoundTrip, JsonHoldsEveryKey) {
+  const Params p = parse(kMinimal, {"collision.friction=inf"});
+  const auto j = to_json(p);
+  EXPECT_EQ(j["drive"]["strength"], 400.0);
+  EXPECT_EQ(j["collision"]["friction"], "inf");  // JSON has no infinity
+  EXPECT_EQ(j["particles"]["filling"], 12.0);
+  EXPECT_EQ(derived_json(p)["n"], 300);
+}
+
+TEST(ConfigOverrides, SetReplacesExclusiveSiblings) {
+  // The file gives strength; --set drive.omega replaces it instead of clashing.
+  const Params p = parse(kMinimal, {"drive.omega=10"});
+  EXPECT_EQ(p.drive.frequency_key, FrequencyKey::omega);
+  EXPECT_EQ(p.derived.omega, 10.0);
+  const Params q = parse(kMinimal, {"particles.n=42"});
+  EXPECT_EQ(q.derived.n, 42);
+  EXPECT_FALSE(q.particles.n_from_filling);
+}
+
+TEST(ConfigOverrides, BareWordsAreStrings) {
+  const Params p = parse(kMinimal, {"drive.shape=sine", "box.x=periodic"});
+  EXPECT_EQ(p.drive.shape, DriveShape::sine);
+  EXPECT_EQ(p.box.x, SideBoundary::periodic);
+}
+
+// ------------------------------------------------------------------------------------------
+// Every error path: one line, naming the key, the value and the allowed range.
+// ------------------------------------------------------------------------------------------
+TEST(ConfigErrors, UnknownKeySuggestsNearest) {
+  const std::string e = error_of(std::string(kMinimal) + "\n[output]\nprofile_bins = 0.5\n");
+  EXPECT_TRUE(contains(e, "unknown key 'output.profile_bins'")) << e;
+  EXPECT_TRUE(contains(e, "did you mean 'output.profile_bin'")) << e;
+  EXPECT_TRUE(contains(e, "test.toml")) << e;
+}
+
+TEST(ConfigErrors, UnknownSectionSuggestsNearest) {
+  const std::string e = error_of(std::string(kMinimal) + "\n[colision]\nfriction = 0.5\n");
+  EXPECT_TRUE(contains(e, "unknown section [colision]")) << e;
+  EXPECT_TRUE(contains(e, "did you mean [collision]")) << e;
+}
+
+TEST(ConfigErrors, UnknownKeyInSet) {
+  const std::string e = error_of(kMinimal, {"drive.amplitde=2"});
+  EXPECT_TRUE(contains(e, "did you mean 'drive.amplitude'")) << e;
+  EXPECT_TRUE(contains(error_of(kMinimal, {"amplitude=2"}), "section.key")) << "key without a section";
+  EXPECT_TRUE(contains(error_of(kMinimal, {"drive.amplitude"}), "section.key=value")) << "no '='";
+}
+
+TEST(ConfigErrors, OutOfRangeNamesKeyValueAndRange) {
+  struct Case { std::string set, needle; };
+  for (const Case& c : std::vector<Case>{
+           {"drive.amplitude=-1", "drive.amplitude = -1 is out of range: allowed > 0"},
+           {"collision.normal_restitution=1.5", "collision.normal_restitution = 1.5 is out of range: allowed [0, 1]"},
+           {"collision.tangential_restitution=-2", "allowed [-1, 1]"},
+           {"collision.friction=-0.1", "collision.friction = -0.1 is out of range: allowed ≥ 0"},
+           {"collision.tc=-1e-6", "collision.tc"},
+           {"wall_collision.normal_restitution=2", "wall_collision.normal_restitution = 2"},
+           {"particles.inertia_factor=0.8", "particles.inertia_factor = 0.8 is out of range: allowed (0, 0.6666"},
+           {"particles.n=0", "particles.n = 0 is out of range"},
+           {"gravity.g=-1", "gravity.g = -1 is out of range"},
+           {"box.lx=0.5", "box.lx = 0.5 is out of range: allowed ≥ 1"},
+           {"run.periods=0", "run.periods = 0 is out of range: allowed > 0"},
+           {"run.sample_interval=0", "run.sample_interval = 0 is out of range"},
+           {"run.sample_interval=20", "run.sample_interval = 20 is out of range: allowed ≤ the measured window"},
+           {"output.profile_bin=0", "output.profile_bin = 0 is out of range"},
+           {"engine.cell_size=0.9", "engine.cell_size = 0.9 is out of range: allowed ≥ 1"},
+           {"init.spacing=1.1", "init.spacing = 1.1 is too small for init.perturbation = 0.1"},
+           {"init.z0=0.2", "init.z0 = 0.2 is out of range"},
+           {"init.seed=-3", "init.seed = -3 is out of range"},
+           {"drive.strength=nan", "drive.strength = nan is out of range"},
+           {"drive.omega=inf", "drive.omega = inf is out of range"},
+       }) {
+    const std::string e = error_of(kMinimal, {c.set});
+    EXPECT_TRUE(contains(e, c.needle)) << c.set << " → " << e;
+    EXPECT_FALSE(contains(e, "\n")) << "one line: " << e;
+  }
+}
+
+TEST(ConfigErrors, WrongTypesAndChoices) {
+  EXPECT_TRUE(contains(error_of(kMinimal, {"drive.amplitude=\"big\""}), "drive.amplitude must be a number, got \"big\""));
+  EXPECT_TRUE(contains(error_of(kMinimal, {"particles.n=3.5"}), "particles.n must be an integer"));
+  EXPECT_TRUE(contains(error_of(kMinimal, {"particles.rough=1"}), "particles.rough must be true or false"));
+  const std::string e = error_of(kMinimal, {"drive.shape=square"});
+  EXPECT_TRUE(contains(e, "drive.shape must be one of \"biparabolic\", \"sine\", \"none\"; got \"square\"")) << e;
+  EXPECT_TRUE(contains(error_of(kMinimal, {"box.z=closed"}), "box.z must be one of \"open\", \"periodic\""));
+  EXPECT_TRUE(contains(error_of(kMinimal, {"collision.tc_tangential=rough"}), "\"smooth\", \"rough_elastic\", \"keep\""));
+}
+
+TEST(ConfigErrors, MissingRequiredKeys) {
+  EXPECT_TRUE(contains(error_of("[particles]\nn = 3\n[drive]\namplitude=1.0\nomega=1.0\n[run]\nperiods=1.0\n"),
+                       "missing required key 'box.lx'"));
+  EXPECT_TRUE(contains(error_of("[box]\nlx=5.0\nly=5.0\n[drive]\namplitude=1.0\nomega=1.0\n[run]\nperiods=1.0\n"),
+                       "missing required key 'particles.n' or 'particles.filling'"));
+  EXPECT_TRUE(contains(error_of("[box]\nlx=5.0\nly=5.0\n[particles]\nn=3\n[drive]\nomega=1.0\n[run]\nperiods=1.0\n"),
+                       "missing required key 'drive.amplitude'"));
+  EXPECT_TRUE(contains(error_of("[box]\nlx=5.0\nly=5.0\n[particles]\nn=3\n[drive]\namplitude=1.0\n[run]\nperiods=1.0\n"),
+                       "one of drive.omega, drive.strength"));
+  EXPECT_TRUE(contains(error_of("[box]\nlx=5.0\nly=5.0\n[particles]\nn=3\n[drive]\namplitude=1.0\nomega=1.0\n"),
+                       "missing required key 'run.periods'"));
+  EXPECT_TRUE(contains(error_of(kMinimal, {"box.z=periodic"}), "missing required key 'box.lz'"));
+}
+
+TEST(ConfigErrors, ExclusiveAndInconsistentKeys) {
+  EXPECT_TRUE(contains(error_of(std::string(kMinimal) + "\n"), ""));
+  const std::string both = "[box]\nlx=5.0\nly=5.0\n[particles]\nn=3\nfilling=2.0\n[drive]\namplitude=1.0\nomega=1.0\n[run]\nperiods=1.0\n";
+  EXPECT_TRUE(contains(error_of(both), "give only one of particles.n or particles.filling"));
+  const std::string two = "[box]\nlx=5.0\nly=5.0\n[particles]\nn=3\n[drive]\namplitude=1.0\nomega=1.0\ngamma=2.0\n[run]\nperiods=1.0\n";
+  EXPECT_TRUE(contains(error_of(two), "give only one of drive.omega or drive.strength or drive.gamma"));
+  EXPECT_TRUE(contains(error_of(std::string(kMinimal) + "duration = 4.0\n"), "give only one of run.periods or run.duration"));
+  // On the command line the later override of a group wins.
+  EXPECT_EQ(parse(kMinimal, {"run.duration=4.0", "run.periods=3.0"}).run.unit, RunUnit::periods);
+  EXPECT_TRUE(contains(error_of(kMinimal, {"run.transient=4.0"}), "either in periods"));
+  // Periodic z is for bulk tests only.
+  EXPECT_TRUE(contains(error_of(kMinimal, {"box.z=periodic", "box.lz=10.0"}), "box.z = \"periodic\" needs gravity.g = 0"));
+  EXPECT_TRUE(contains(error_of(kMinimal, {"box.z=periodic", "box.lz=10.0", "gravity.g=0", "drive.omega=3"}),
+                       "needs drive.shape = \"none\""));
+  EXPECT_TRUE(contains(error_of(kMinimal, {"box.lz=10.0"}), "box.lz is only allowed with box.z = \"periodic\""));
+  EXPECT_TRUE(contains(error_of(kMinimal, {"drive.shape=none"}), "drive.amplitude is not allowed with drive.shape = \"none\""));
+  EXPECT_TRUE(contains(error_of(kMinimal, {"gravity.g=0"}), "drive.strength needs gravity.g > 0"));
+  EXPECT_TRUE(contains(error_of(kMinimal, {"box.x=periodic", "box.lx=2.5"}), "box.lx = 2.5 is out of range for a periodic side"));
+  // More particles than the periodic lattice holds.
+  EXPECT_TRUE(contains(error_of(kBulk, {"particles.n=1000"}), "does not fit the initial lattice"));
+  EXPECT_TRUE(contains(error_of("[box\nlx = 5\n"), "test.toml:1"));
+  EXPECT_TRUE(contains(error_of("stray = 1\n" + std::string(kMinimal)), "unknown top-level key 'stray'"));
+  EXPECT_TRUE(contains(error_of(std::string(kMinimal) + "\nbox = 1\n"), "box"));
+}
+
+TEST(ConfigErrors, MissingFileNamesThePath) {
+  try {
+    load_config("/nonexistent/dir/x.toml");
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_TRUE(contains(e.what(), "/nonexistent/dir/x.toml: cannot open config file"));
+  }
+}
+
+TEST(ConfigSchema, EveryKeyIsDocumented) {
+  // docs/config.md documents every key of the schema (its table rows start with `section.key`).
+  std::FILE* f = std::fopen(LFO_SOURCE_DIR "/docs/config.md", "r");
+  ASSERT_NE(f, nullptr);
+  std::string doc;
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) doc.append(buf, n);
+  std::fclose(f);
+  for (auto key : config_keys()) {
+    std::string needle(1, '`');  // (built piecewise: GCC 12 warns falsely on "`" + string)
+    needle.append(key).push_back('`');
+    EXPECT_TRUE(contains(doc, needle)) << key;
+  }
+}
