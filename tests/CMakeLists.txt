@@ -30,3 +30,9 @@ if(LFO_BUILD_TOOLS)
            -DSRC=${PROJECT_SOURCE_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_work
            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/exit_codes.cmake)
 endif()
+
+# cmake --install gives a package that an outside project finds with find_package(lfo).
+add_test(NAME install.find_package COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR}
+         -DSRC=${PROJECT_SOURCE_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install_work
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/install/consume.cmake)
+set_tests_properties(install.find_package PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)

@@ -1,0 +1,23 @@
+# Installs lfo into a scratch prefix, builds docs/examples against it with find_package(lfo),
+# and runs the example: ω₀ = sqrt(ρ_g/m_s) = sqrt(0.5/2) = 0.5 must be printed.
+file(REMOVE_RECURSE ${WORK})
+execute_process(COMMAND ${CMAKE_COMMAND} --install ${BUILD} --prefix ${WORK}/prefix RESULT_VARIABLE rc OUTPUT_QUIET)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "cmake --install failed: ${rc}")
+endif()
+execute_process(COMMAND ${CMAKE_COMMAND} -S ${SRC}/docs/examples -B ${WORK}/build -DCMAKE_PREFIX_PATH=${WORK}/prefix
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "configuring the example against the install failed:\n${out}\n${err}")
+endif()
+execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK}/build RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "building the example failed:\n${out}\n${err}")
+endif()
+execute_process(COMMAND ${WORK}/build/omega0_models 0.5 2 16.7 RESULT_VARIABLE rc OUTPUT_VARIABLE out)
+if(NOT rc EQUAL 0 OR NOT out MATCHES "omega0_continuum = 0.5 rad/t_g")
+  message(FATAL_ERROR "example output wrong (${rc}):\n${out}")
+endif()
+if(NOT EXISTS ${WORK}/prefix/bin/lfo-sim)
+  message(FATAL_ERROR "lfo-sim not installed")
+endif()
