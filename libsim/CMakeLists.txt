@@ -10,6 +10,10 @@ add_library(lfo_sim
   src/drive.cpp
   src/lattice.cpp
   src/params.cpp
+  src/predict.cpp
+  src/simulation.cpp
+  src/io/files.cpp
+  src/io/summary.cpp
 )
 add_library(lfo::sim ALIAS lfo_sim)
 set_target_properties(lfo_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME lfo_sim)

@@ -8,8 +8,15 @@
 #include <string>
 #include <vector>
 
+#include <chrono>
+#include <filesystem>
+#include <unistd.h>
+
 #include "lfo/sim/config.hpp"
+#include "lfo/sim/io/files.hpp"
+#include "lfo/sim/io/summary.hpp"
 #include "lfo/sim/params.hpp"
+#include "lfo/sim/simulation.hpp"
 
 namespace {
 
@@ -61,6 +68,72 @@ int cmd_check(const std::string& config, const std::vector<std::string>& sets, b
   return kExitOk;
 }
 
+struct RunOptions {
+  std::string config;
+  std::vector<std::string> sets;
+  std::string out;
+  std::int64_t seed = -1;
+  bool force = false, quiet = false, json = false;
+};
+
+/// Runs one simulation into `out`: config.toml (resolved) and summary.json, both atomic.
+int cmd_run(const RunOptions& o) {
+  std::vector<std::string> sets = o.sets;
+  if (o.seed >= 0) sets.push_back("init.seed=" + std::to_string(o.seed));
+  const Params p = load(o.config, sets);  // bad input fails here, before any folder exists
+  namespace fs = std::filesystem;
+  std::string out = o.out;
+  if (out.empty()) out = (o.config.empty() ? std::string("column") : fs::path(o.config).stem().string()) + "-run";
+  const fs::path dir(out);
+  if (fs::exists(dir) && !o.force) {
+    std::cerr << "lfo-sim: error: output folder '" << out << "' exists (use --force to overwrite)\n";
+    return kExitBadInput;
+  }
+  fs::create_directories(dir);
+  lfo::sim::io::write_file_atomic(dir / "config.toml", lfo::sim::to_toml(p));
+
+  const auto start = std::chrono::steady_clock::now();
+  auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  lfo::sim::Simulation sim(p);
+  const bool progress = !o.quiet && ::isatty(STDERR_FILENO);
+  const double t_end = p.derived.t_end;
+  const double chunk = t_end / 1000.0;
+  double last_print = -1.0;
+  for (int k = 1; k <= 1000; ++k) {
+    sim.advance_to(k == 1000 ? t_end : chunk * k);
+    const double el = seconds();
+    if (progress && el - last_print > 0.5) {
+      last_print = el;
+      const double frac = sim.time() / t_end;
+      const double eta = frac > 0 ? el * (1.0 - frac) / frac : 0.0;
+      char line[256];
+      if (p.derived.period > 0)
+        std::snprintf(line, sizeof line, "\r%.0f/%.0f periods  t = %.4g t_g  %.3g events/s  ETA %.0f s   ",
+                      sim.time() / p.derived.period, t_end / p.derived.period, sim.time(),
+                      static_cast<double>(sim.statistics().events) / el, eta);
+      else
+        std::snprintf(line, sizeof line, "\rt = %.4g / %.4g t_g  %.3g events/s  ETA %.0f s   ", sim.time(), t_end,
+                      static_cast<double>(sim.statistics().events) / el, eta);
+      std::cerr << line << std::flush;
+    }
+  }
+  if (progress) std::cerr << "\n";
+  const nlohmann::json summary = lfo::sim::io::summary_json(sim, seconds());
+  lfo::sim::io::write_file_atomic(dir / "summary.json", summary.dump(2) + "\n");
+  if (o.json) {
+    std::cout << summary.dump(2) << "\n";
+  } else if (!o.quiet) {
+    std::cout << "lfo-sim: " << out << ": " << summary["events"] << " events, " << summary["collisions"]
+              << " collisions in " << fmt(summary["wall_seconds"].get<double>()) << " s ("
+              << fmt(summary["events_per_second"].is_null() ? 0.0 : summary["events_per_second"].get<double>())
+              << " events/s); <z_cm> = "
+              << (summary["mean_z_cm"].is_null() ? std::string("n/a") : fmt(summary["mean_z_cm"].get<double>()))
+              << ", std z_cm = "
+              << (summary["std_z_cm"].is_null() ? std::string("n/a") : fmt(summary["std_z_cm"].get<double>())) << "\n";
+  }
+  return kExitOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -75,6 +148,16 @@ int main(int argc, char** argv) {
   check->add_option("config", config, "TOML config file (default: the built-in column, data/configs/column.toml)");
   check->add_option("--set", sets, "Override a key: --set section.key=value (repeatable)")->take_all();
   check->add_flag("--json", json, "Print JSON instead of TOML");
+
+  RunOptions ro;
+  auto* run = app.add_subcommand("run", "Run a simulation into a run folder (config.toml, summary.json)");
+  run->add_option("config", ro.config, "TOML config file (default: the built-in column)");
+  run->add_option("--out", ro.out, "Run folder (default: CONFIGNAME-run)");
+  run->add_option("--set", ro.sets, "Override a key: --set section.key=value (repeatable)")->take_all();
+  run->add_option("--seed", ro.seed, "Random seed (overrides init.seed)")->check(CLI::NonNegativeNumber);
+  run->add_flag("--force", ro.force, "Overwrite an existing run folder");
+  run->add_flag("--quiet", ro.quiet, "Print nothing but errors");
+  run->add_flag("--json", ro.json, "Print the summary as JSON");
 
   try {
     app.parse(argc, argv);
@@ -91,6 +174,7 @@ int main(int argc, char** argv) {
 
   try {
     if (check->parsed()) return cmd_check(config, sets, json);
+    if (run->parsed()) return cmd_run(ro);
   } catch (const lfo::sim::ConfigError& e) {
     std::cerr << "lfo-sim: error: " << e.what() << "\n";
     return kExitBadInput;

@@ -1,0 +1,82 @@
+// Collision rule: Walton's three-parameter rough-sphere model (physics.md §4; Walton 1993;
+// Luding et al. PRE 58, 3416 (1998)) and its TC-elastic variants (§5). The only place
+// restitution and friction appear. Pure functions: contact data in, impulse out.
+#pragma once
+
+#include <cmath>
+
+#include "lfo/sim/params.hpp"
+#include "lfo/sim/vec3.hpp"
+
+namespace lfo::sim {
+
+/// The collision law of one kind of contact (particle–particle or particle–wall).
+struct CollisionLaw {
+  double e_n = 1.0;    ///< normal restitution
+  double beta0 = -1.0; ///< tangential restitution of sticking contacts (Walton; −1 = smooth)
+  double mu = 0.0;     ///< Coulomb friction
+  double q = 0.4;      ///< I/(m a²)
+  bool rough = false;  ///< false: no tangential impulse at all
+};
+
+/// Result of one contact: the impulse on particle i (j receives −dp) and the bookkeeping.
+struct Impulse {
+  Vec3 dp;                 ///< impulse on i
+  double beta = -1.0;      ///< tangential restitution used (β0 sticking, smaller when sliding)
+  double dissipated = 0.0; ///< −ΔE ≥ 0 in the frame of the contact (physics.md §4.5)
+  bool sliding = false;
+  bool approaching = false;  ///< false: v_c·n ≥ 0, no impulse applied
+};
+
+/// Impulse for a contact with unit normal n (from j to i), contact velocity
+/// v_c = (v_i − v_j) − (a_i w_i + a_j w_j) × n and reduced mass m_ij (physics.md §4.1–4.3):
+///   Δp = −m_ij (1 + e_n) v_c^n − (q m_ij/(1 + q)) (1 + β) v_c^t,
+///   β = min(β0, −1 + μ (1 + e_n)(1 + 1/q) |v_c^n|/|v_c^t|)   (β = β0 when |v_c^t| = 0).
+/// `elastic` applies the TC model's non-dissipative collision (e_n → 1) with the tangential
+/// treatment `tc` [PROPOSAL, physics.md §5].
+inline Impulse contact_impulse(const Vec3& n, const Vec3& vc, double m_ij, const CollisionLaw& law, bool elastic,
+                               TcTangential tc) {
+  Impulse out;
+  const double vn = dot(vc, n);
+  if (vn >= 0.0) return out;
+  out.approaching = true;
+  const double e_n = elastic ? 1.0 : law.e_n;
+  const Vec3 vcn = vn * n;
+  const Vec3 vct = vc - vcn;
+  double beta = -1.0;  // smooth: no tangential impulse
+  if (law.rough) {
+    if (elastic && tc == TcTangential::smooth) {
+      beta = -1.0;
+    } else if (elastic && tc == TcTangential::rough_elastic) {
+      beta = 1.0;
+    } else {
+      const double ct = norm(vct);
+      beta = law.beta0;
+      if (ct > 0.0) {
+        const double slide = -1.0 + law.mu * (1.0 + e_n) * (1.0 + 1.0 / law.q) * (-vn) / ct;
+        if (slide < beta) beta = slide, out.sliding = true;
+      }
+    }
+  }
+  const double kt = law.q * m_ij / (1.0 + law.q) * (1.0 + beta);
+  out.dp = (-m_ij * (1.0 + e_n)) * vcn - kt * vct;
+  out.beta = beta;
+  // physics.md §4.5: ΔE = −(m_ij/2)[(1 − e_n²)|v_c^n|² + (q/(1+q))(1 − β²)|v_c^t|²].
+  out.dissipated = 0.5 * m_ij * ((1.0 - e_n * e_n) * vn * vn + law.q / (1.0 + law.q) * (1.0 - beta * beta) * norm2(vct));
+  return out;
+}
+
+/// Contact velocity of two spheres (physics.md §4.1); for a wall: v_j = wall velocity, w_j = 0.
+inline Vec3 contact_velocity(const Vec3& v_i, const Vec3& w_i, double a_i, const Vec3& v_j, const Vec3& w_j,
+                             double a_j, const Vec3& n) {
+  return (v_i - v_j) - cross(a_i * w_i + a_j * w_j, n);
+}
+
+/// Spin change of either partner (physics.md §4.2): w' = w − (1/(q m a)) n × Δp, with Δp the
+/// impulse on particle i and the same sign for both partners (the contact point is −a n from i's
+/// centre and +a n from j's, and j receives −Δp).
+inline Vec3 spin_change(const Vec3& n, const Vec3& dp, double q, double m, double a) {
+  return (-1.0 / (q * m * a)) * cross(n, dp);
+}
+
+}  // namespace lfo::sim

@@ -1,0 +1,103 @@
+// Event-time prediction: pure functions (physics.md §3). Each returns the time τ ≥ 0 from "now"
+// until the event, or +inf when there is none. Root-finding (linear, quadratic, iterative) is
+// kept apart from geometry so that the combinations compose (STYLE.md, on DynamO).
+#pragma once
+
+#include <cmath>
+#include <limits>
+
+#include "lfo/sim/drive.hpp"
+#include "lfo/sim/vec3.hpp"
+
+namespace lfo::sim {
+
+inline constexpr double kNever = std::numeric_limits<double>::infinity();
+
+/// First τ ≥ 0 at which the signed gap f(τ) = f0 + f1 τ + (f2/2) τ² becomes negative while
+/// f' < 0 (physics.md §3.1; Bannerman, Strobl, Formella & Pöschel, arXiv:1211.6718). An
+/// overlapped, approaching state gives τ = 0; overlapped and receding gives no event; right after
+/// a bounce (f0 ≈ 0, f1 > 0, f2 < 0) it returns the far root. Cancellation-free root forms.
+inline double next_event_quadratic(double f0, double f1, double f2) {
+  if (f2 == 0.0) {
+    if (f1 >= 0.0) return kNever;
+    return std::fmax(0.0, -f0 / f1);
+  }
+  const double D = f1 * f1 - 2.0 * f2 * f0;
+  if (f2 > 0.0) {
+    if (f1 >= 0.0 || D <= 0.0) return kNever;
+    return std::fmax(0.0, 2.0 * f0 / (-f1 + std::sqrt(D)));
+  }
+  // f2 < 0: the gap is concave and eventually closes.
+  if (D <= 0.0) return std::fmax(0.0, -f1 / f2);
+  if (f1 > 0.0) return std::fmax(0.0, (-f1 - std::sqrt(D)) / f2);
+  return std::fmax(0.0, 2.0 * f0 / (-f1 + std::sqrt(D)));
+}
+
+/// Sphere–sphere contact at distance σ (physics.md §3.2): gravity cancels in the relative motion
+/// r_ij(τ) = r_ij + v_ij τ. With b = r_ij·v_ij, c = |r_ij|² − σ², disc = b² − |v_ij|² c:
+/// τ = c/(−b + √disc) for b < 0 and disc > 0 (τ = 0 when already overlapped and approaching).
+inline double predict_pair(const Vec3& r_ij, const Vec3& v_ij, double sigma2 = 1.0) {
+  const double b = dot(r_ij, v_ij);
+  if (b >= 0.0) return kNever;
+  const double v2 = norm2(v_ij);
+  const double c = norm2(r_ij) - sigma2;
+  const double disc = b * b - v2 * c;
+  if (disc <= 0.0) return kNever;  // a miss (round-off may make a grazing disc < 0: also a miss)
+  return std::fmax(0.0, c / (-b + std::sqrt(disc)));
+}
+
+/// Plane crossing of a coordinate moving linearly (physics.md §3.5): the gap f0 = distance to the
+/// plane, f1 = its rate of change. Used for side walls (distance to x = a, etc.) and the x, y
+/// faces of cells.
+inline double predict_linear(double f0, double f1) { return next_event_quadratic(f0, f1, 0.0); }
+
+/// Crossing of the upper and lower z faces of a cell by a particle under gravity
+/// (physics.md §3.6; DynamO gravity.cpp): z(τ) = z + v τ − g τ²/2.
+struct ZCrossing {
+  double tau = kNever;
+  bool up = false;
+};
+inline ZCrossing predict_z_faces(double z, double v, double z_low, double z_high, double g, bool has_lower = true) {
+  ZCrossing out;
+  const double du = z_high - z;
+  if (v > 0.0) {
+    const double arg = v * v - 2.0 * g * du;
+    if (du <= 0.0) return {0.0, true};
+    if (arg >= 0.0) return {2.0 * du / (v + std::sqrt(arg)), true};
+  } else if (g == 0.0 && v == 0.0) {
+    return out;
+  }
+  if (!has_lower) return out;
+  const double dl = std::fmax(0.0, z - z_low);
+  if (g == 0.0) {
+    if (v < 0.0) out = {dl / -v, false};
+    return out;
+  }
+  const double arg = v * v + 2.0 * g * dl;
+  if (v < 0.0) out = {2.0 * dl / (-v + std::sqrt(arg)), false};
+  else out = {(v + std::sqrt(arg)) / g, false};
+  return out;
+}
+
+/// Sphere of radius a against the bi-parabolic floor within one segment (physics.md §3.3):
+/// f0 = z_p − a − z_w, f1 = v_pz − v_w, f2 = −g − a_w, all at now; the root counts only if it lies
+/// before the segment ends (`horizon` = time left in the segment).
+inline double predict_floor_parabolic(double f0, double f1, double f2, double horizon) {
+  const double tau = next_event_quadratic(f0, f1, f2);
+  return tau < horizon ? tau : kNever;
+}
+
+/// Sphere against the sine floor (physics.md §3.4) by conservative advancement: the gap
+/// h(τ) = z + v τ − g τ²/2 − a − z_w(t0 + τ) has |h''| ≤ M = g + A ω², so its lower bound
+/// h + h' δ − (M/2) δ² has a first root δ* before which h cannot vanish; step by δ* until the gap
+/// closes to eps (with h' < 0) or τ passes `horizon`. Right after a bounce (h ≈ 0, h' > 0) the first
+/// step is 2h'/M, so the same root is not found again (DynamO frenkelRootSearch).
+/// Returns the root, kNever if none before the horizon (the caller re-checks at the horizon).
+struct SineFloorResult {
+  double tau = kNever;
+  int iterations = 0;
+};
+SineFloorResult predict_floor_sine(const Drive& drive, double t0, double z, double vz, double radius, double g,
+                                   double horizon);
+
+}  // namespace lfo::sim

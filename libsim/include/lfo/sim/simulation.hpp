@@ -1,0 +1,185 @@
+// The event-driven simulation of rough inelastic hard spheres in a vibrated box (physics.md §9).
+//
+// The loop pops the earliest event, checks it, advances the particles taking part (lazy update),
+// applies the collision rule and re-predicts; it holds no physics formula itself — those live in
+// drive.hpp, kinematics.hpp, predict.hpp and collide.hpp.
+//
+// State: structure of arrays, indices not pointers; one event per particle in a tournament-tree
+// calendar (calendar.hpp); invalidation by per-particle collision counters; cells at least one
+// diameter wide that grow upwards with the column. No virtual call or heap allocation per event.
+//
+// Frames and units: lab frame, z = 0 at the mean floor position; d = m = 1; times in t_g.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <string_view>
+#include <vector>
+
+#include "lfo/sim/calendar.hpp"
+#include "lfo/sim/collide.hpp"
+#include "lfo/sim/drive.hpp"
+#include "lfo/sim/lattice.hpp"
+#include "lfo/sim/params.hpp"
+#include "lfo/sim/vec3.hpp"
+
+namespace lfo::sim {
+
+/// Kinds of events, counted in one place (Simulation::step).
+enum class EventType : std::uint8_t {
+  none = 0,
+  pair,           ///< sphere–sphere collision
+  floor,          ///< sphere–floor collision
+  side_wall,      ///< sphere–side-wall collision
+  cell,           ///< cell crossing
+  floor_recheck,  ///< sine floor: no root before the search horizon; search again
+  segment,        ///< global: start of a bi-parabolic half-period segment
+  sample,         ///< global: a sample time
+  invalid,        ///< a popped pair event whose partner collided since the prediction
+  count
+};
+inline constexpr std::size_t kEventTypes = static_cast<std::size_t>(EventType::count);
+std::string_view to_string(EventType t);
+
+/// Energy bookkeeping (physics.md §4.5, §9.5): E(t) − E(0) = wall_work − dissipation + guard_work.
+struct EnergyBudget {
+  double initial = 0.0;      ///< E(0) = Σ ½ m v² + ½ I w² + m g z
+  double wall_work = 0.0;    ///< Σ v_w Δp_z over wall contacts (work done by the moving box)
+  double dissipation = 0.0;  ///< Σ −ΔE in the contact frames (≥ 0)
+  double guard_work = 0.0;   ///< energy added by the resting-contact guard (physics.md §3.3)
+};
+
+/// Running statistics of a simulation.
+struct Statistics {
+  std::array<std::uint64_t, kEventTypes> events_by_type{};
+  std::uint64_t events = 0;           ///< every popped event, invalid ones included
+  std::uint64_t pair_collisions = 0;  ///< with an impulse
+  std::uint64_t floor_collisions = 0;
+  std::uint64_t side_wall_collisions = 0;
+  std::uint64_t tc_elastic = 0;        ///< collisions made elastic by the TC model
+  std::uint64_t sliding = 0;           ///< collisions in the Coulomb (sliding) regime
+  std::uint64_t pair_misses = 0;       ///< popped pair events no longer approaching (no impulse)
+  std::uint64_t resting_guard = 0;     ///< physics.md §3.3 resting-contact guard firings
+  std::uint64_t recollision_guard = 0; ///< physics.md §3.1 re-collision guard rejections
+  std::uint64_t sine_iterations = 0;   ///< conservative-advancement steps of the sine floor search
+  double max_overlap = 0.0;            ///< largest overlap seen at a collision [d]
+  EnergyBudget energy;
+
+  // Measured window (after the transient).
+  double window_start = std::numeric_limits<double>::quiet_NaN();
+  std::uint64_t window_pair_collisions = 0;
+  double virial = 0.0;  ///< Σ r_ij·Δp over pair collisions in the window (for P, physics.md T5)
+  std::uint64_t samples = 0;
+  double sum_v2 = 0.0;    ///< Σ over samples and particles of |v|²
+  double sum_Iw2 = 0.0;   ///< Σ of I |w|²
+  double zcm_mean = 0.0;  ///< running mean of z_cm (Welford)
+  double zcm_m2 = 0.0;    ///< running Σ (z_cm − mean)²
+
+  std::uint64_t collisions() const { return pair_collisions + floor_collisions + side_wall_collisions; }
+};
+
+class Simulation {
+ public:
+  /// Builds the initial state of `p` (lattice.hpp) and predicts every event.
+  explicit Simulation(const Params& p);
+  /// Starts from given particle states at time t0 (tests, restarts).
+  Simulation(const Params& p, const ParticleStates& state, double t0 = 0.0);
+
+  /// Processes every event with time ≤ t; afterwards the state is viewed at t.
+  void advance_to(double t);
+  /// Runs to the end of the configured run (transient + window).
+  void run() { advance_to(params_.derived.t_end); }
+
+  double time() const { return now_; }
+  std::size_t size() const { return r_.size(); }
+  const Params& params() const { return params_; }
+  const Drive& drive() const { return drive_; }
+  const Statistics& statistics() const { return stats_; }
+
+  // Read-only view at time(): positions extrapolated by free flight, stored state untouched.
+  Vec3 position(std::size_t i) const;
+  Vec3 velocity(std::size_t i) const;
+  Vec3 angular_velocity(std::size_t i) const { return w_[i]; }
+  WallState wall() const;
+  /// Σ ½ m v² + ½ I w² + m g z at time().
+  double total_energy() const;
+  /// Largest overlap between any two particles, or of a particle with a wall, at time() [d].
+  double max_overlap_now() const;
+
+  /// Called at every sample time (after the transient), with the state viewed at that time.
+  using SampleHook = std::function<void(const Simulation&)>;
+  void on_sample(SampleHook hook) { sample_hook_ = std::move(hook); }
+
+  /// The next event's time (tests and progress reports).
+  double next_event_time() const { return calendar_.top_time(); }
+
+ private:
+  struct ParticleEvent {
+    EventType type = EventType::none;
+    std::uint8_t face = 0;            ///< side wall or cell face: 0 −x, 1 +x, 2 −y, 3 +y, 4 −z, 5 +z
+    std::int32_t partner = -1;        ///< pair partner
+    std::uint64_t partner_ncoll = 0;  ///< partner's collision counter at prediction time
+  };
+
+  void init(const ParticleStates& state, double t0);
+  void step();
+  void predict(std::uint32_t i);
+  double predict_floor(std::uint32_t i, const Vec3& ri, const Vec3& vi, double horizon);
+  void advance_particle(std::uint32_t i);
+  void process_pair(std::uint32_t i);
+  void process_floor(std::uint32_t i);
+  void process_side_wall(std::uint32_t i, std::uint8_t face);
+  void process_cell(std::uint32_t i, std::uint8_t face);
+  void process_segment();
+  void process_sample();
+  void record_contact(std::uint32_t i, const Impulse& imp);
+
+  // Cells (physics.md §9.2).
+  void cell_setup();
+  std::uint32_t cell_index(std::int32_t cx, std::int32_t cy, std::int32_t cz) const {
+    return static_cast<std::uint32_t>(cx + nx_ * (cy + ny_ * cz));
+  }
+  void cell_insert(std::uint32_t i);
+  void cell_remove(std::uint32_t i);
+  void grow_layers(std::int32_t nz);
+  bool floor_candidate(std::uint32_t i) const { return has_floor_ && cz_[i] <= floor_rows_; }
+
+  Params params_;
+  Drive drive_;
+  double g_ = 1.0;
+  double inertia_ = 0.1;  ///< I = q m a²
+  CollisionLaw pair_law_, wall_law_;
+  double eps_v_ = 1e-12;
+  bool has_floor_ = true;
+
+  // Particle state (structure of arrays), valid at each particle's own time t_[i].
+  std::vector<Vec3> r_, v_, w_;
+  std::vector<double> t_;       ///< local time of the stored state
+  std::vector<double> t_last_;  ///< TC clock: time of the last collision
+  std::vector<std::uint64_t> ncoll_;
+  std::vector<std::int32_t> last_partner_;  ///< particle id, or kFloorPartner / kWallPartner − face
+  std::vector<ParticleEvent> ev_;
+
+  // Cells.
+  std::int32_t nx_ = 1, ny_ = 1, nz_ = 1;
+  double hx_ = 1, hy_ = 1, hz_ = 1, ox_ = 0, oy_ = 0, oz_ = 0;
+  bool px_ = false, py_ = false, pz_ = false;
+  double Lx_ = 0, Ly_ = 0, Lz_ = 0;
+  std::int32_t floor_rows_ = 0;  ///< rows 0..floor_rows_ can reach the floor
+  std::vector<std::int32_t> head_;
+  std::vector<std::int32_t> next_, prev_;
+  std::vector<std::int32_t> cx_, cy_, cz_;
+
+  Calendar calendar_;
+  double now_ = 0.0;
+  std::int64_t segment_ = 0;   ///< bi-parabolic half-period counter
+  std::int64_t sample_k_ = 0;  ///< index of the next sample
+  double zeno_time_ = -1.0;
+  std::uint64_t zeno_count_ = 0;
+  Statistics stats_;
+  SampleHook sample_hook_;
+};
+
+}  // namespace lfo::sim

@@ -1,0 +1,30 @@
+#include "lfo/sim/io/files.hpp"
+
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+#include <unistd.h>
+
+namespace lfo::sim::io {
+
+void write_file_atomic(const std::filesystem::path& path, std::string_view content) {
+  std::string name(1, '.');  // built piecewise: GCC 12 warns falsely (-Wrestrict) on "." + string
+  name.append(path.filename().string()).append(".tmp");
+  const std::filesystem::path tmp = path.parent_path() / name;
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (!f) throw std::runtime_error(path.string() + ": cannot write (" + tmp.string() + ")");
+  const bool ok = std::fwrite(content.data(), 1, content.size(), f) == content.size() && std::fflush(f) == 0 &&
+                  ::fsync(fileno(f)) == 0;
+  if (std::fclose(f) != 0 || !ok) {
+    std::filesystem::remove(tmp);
+    throw std::runtime_error(path.string() + ": write failed");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp);
+    throw std::runtime_error(path.string() + ": cannot rename into place: " + ec.message());
+  }
+}
+
+}  // namespace lfo::sim::io

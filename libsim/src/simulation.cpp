@@ -1,0 +1,585 @@
+#include "lfo/sim/simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "lfo/sim/kinematics.hpp"
+#include "lfo/sim/predict.hpp"
+
+namespace lfo::sim {
+namespace {
+
+constexpr double kRadius = 0.5;  // a = d/2
+constexpr std::uint32_t kSegmentSlot = 0;
+constexpr std::uint32_t kSampleSlot = 1;
+constexpr std::uint32_t kGlobalSlots = 2;
+constexpr std::int32_t kFloorPartner = -2;
+constexpr std::int32_t kWallPartner = -10;  // − face
+constexpr std::int32_t kMaxCells = 1 << 26;
+constexpr std::uint64_t kZenoLimit = 10'000'000;  // events at one instant before we call it a Zeno loop
+
+double min_image(double d, bool periodic, double L) {
+  if (!periodic) return d;
+  if (d > 0.5 * L) return d - L;
+  if (d < -0.5 * L) return d + L;
+  return d;
+}
+
+}  // namespace
+
+std::string_view to_string(EventType t) {
+  switch (t) {
+    case EventType::none: return "none";
+    case EventType::pair: return "pair";
+    case EventType::floor: return "floor";
+    case EventType::side_wall: return "side_wall";
+    case EventType::cell: return "cell";
+    case EventType::floor_recheck: return "floor_recheck";
+    case EventType::segment: return "segment";
+    case EventType::sample: return "sample";
+    case EventType::invalid: return "invalid";
+    case EventType::count: break;
+  }
+  return "?";
+}
+
+Simulation::Simulation(const Params& p) : Simulation(p, initial_state(p), 0.0) {}
+
+Simulation::Simulation(const Params& p, const ParticleStates& state, double t0) : params_(p) {
+  resolve(params_);
+  init(state, t0);
+}
+
+void Simulation::init(const ParticleStates& state, double t0) {
+  const Params& p = params_;
+  drive_ = Drive(p.drive.shape, p.drive.amplitude, p.derived.omega);
+  g_ = p.gravity.g;
+  inertia_ = p.particles.inertia_factor * kRadius * kRadius;
+  pair_law_ = {p.collision.e_n, p.collision.beta0, p.collision.mu, p.particles.inertia_factor, p.particles.rough};
+  wall_law_ = {p.wall_collision.e_n, p.wall_collision.beta0, p.wall_collision.mu, p.particles.inertia_factor,
+               p.particles.rough};
+  has_floor_ = p.box.z == ZBoundary::open;
+  // Velocity scale of the re-collision guard (physics.md §3.1): 1e-12 × a typical speed.
+  eps_v_ = 1e-12 * std::max({1.0, drive_.max_speed(), std::sqrt(p.init.temperature)});
+
+  const std::size_t n = state.r.size();
+  if (n == 0 || state.v.size() != n || state.w.size() != n) throw std::invalid_argument("Simulation: inconsistent particle states");
+  if (n >= static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()) - kGlobalSlots)
+    throw std::invalid_argument("Simulation: too many particles");
+  r_ = state.r;
+  v_ = state.v;
+  w_ = state.w;
+  t_.assign(n, t0);
+  t_last_.assign(n, -std::numeric_limits<double>::infinity());
+  ncoll_.assign(n, 0);
+  last_partner_.assign(n, -1);
+  ev_.assign(n, ParticleEvent{});
+  now_ = t0;
+  segment_ = drive_.moving() ? drive_.segment_index(t0) : 0;
+  cell_setup();
+
+  stats_ = Statistics{};
+  stats_.energy.initial = total_energy();
+  calendar_.reset(static_cast<std::uint32_t>(n) + kGlobalSlots);
+  if (drive_.shape() == DriveShape::biparabolic) calendar_.set(kSegmentSlot, drive_.segment_start(segment_ + 1));
+  sample_k_ = 0;
+  const double t_first = p.derived.transient;
+  while (sample_k_ < p.derived.samples && t_first + static_cast<double>(sample_k_) * p.derived.sample_interval < t0)
+    ++sample_k_;
+  if (sample_k_ < p.derived.samples)
+    calendar_.set(kSampleSlot, t_first + static_cast<double>(sample_k_) * p.derived.sample_interval);
+  for (std::uint32_t i = 0; i < n; ++i) predict(i);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Cells (physics.md §9.2): at least engine.cell_size wide, covering the centre ranges
+// [a, l − a] between walls or [0, l) when periodic; in an open box layers start at the lowest
+// possible centre Z0 = −A + a and grow on demand.
+// ---------------------------------------------------------------------------------------------
+void Simulation::cell_setup() {
+  const Params& p = params_;
+  const double cs = p.engine.cell_size;
+  auto axis = [&](double l, bool periodic, std::int32_t& nc, double& h, double& o) {
+    if (periodic) {
+      nc = static_cast<std::int32_t>(std::floor(l / cs));
+      h = l / nc;
+      o = 0.0;
+    } else {
+      const double span = l - 2.0 * kRadius;
+      nc = std::max(1, static_cast<std::int32_t>(std::floor(span / cs)));
+      h = span / nc;
+      o = kRadius;
+    }
+  };
+  px_ = p.box.x == SideBoundary::periodic;
+  py_ = p.box.y == SideBoundary::periodic;
+  pz_ = p.box.z == ZBoundary::periodic;
+  Lx_ = p.box.lx;
+  Ly_ = p.box.ly;
+  Lz_ = p.box.lz;
+  axis(Lx_, px_, nx_, hx_, ox_);
+  axis(Ly_, py_, ny_, hy_, oy_);
+  if (pz_) {
+    axis(Lz_, true, nz_, hz_, oz_);
+  } else {
+    hz_ = cs;
+    oz_ = -drive_.amplitude() + kRadius;
+    nz_ = 1;
+    floor_rows_ = static_cast<std::int32_t>(std::ceil(2.0 * drive_.amplitude() / hz_));
+  }
+  const std::size_t n = r_.size();
+  next_.assign(n, -1);
+  prev_.assign(n, -1);
+  cx_.assign(n, 0);
+  cy_.assign(n, 0);
+  cz_.assign(n, 0);
+  auto locate = [](double x, double o, double h, std::int32_t nc) {
+    const double f = std::floor((x - o) / h);
+    return static_cast<std::int32_t>(std::clamp(f, 0.0, static_cast<double>(nc - 1)));
+  };
+  std::int32_t top = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (px_) r_[i].x -= Lx_ * std::floor(r_[i].x / Lx_);
+    if (py_) r_[i].y -= Ly_ * std::floor(r_[i].y / Ly_);
+    if (pz_) r_[i].z -= Lz_ * std::floor(r_[i].z / Lz_);
+    cx_[i] = locate(r_[i].x, ox_, hx_, nx_);
+    cy_[i] = locate(r_[i].y, oy_, hy_, ny_);
+    if (pz_) {
+      cz_[i] = locate(r_[i].z, oz_, hz_, nz_);
+    } else {
+      cz_[i] = static_cast<std::int32_t>(std::max(0.0, std::floor((r_[i].z - oz_) / hz_)));
+      top = std::max(top, cz_[i]);
+    }
+  }
+  head_.assign(static_cast<std::size_t>(nx_) * ny_ * nz_, -1);
+  if (!pz_) grow_layers(top + 1);
+  for (std::uint32_t i = 0; i < n; ++i) cell_insert(i);
+}
+
+void Simulation::grow_layers(std::int32_t nz) {
+  if (nz <= nz_ && !head_.empty()) return;
+  const std::int64_t cells = static_cast<std::int64_t>(nx_) * ny_ * nz;
+  if (cells > kMaxCells)
+    throw std::runtime_error("a particle rose to z = " + std::to_string(oz_ + nz * hz_) +
+                             " d, above the cell grid's cap of " + std::to_string(kMaxCells) + " cells");
+  nz_ = std::max(nz_, nz);
+  head_.resize(static_cast<std::size_t>(cells), -1);
+}
+
+void Simulation::cell_insert(std::uint32_t i) {
+  const std::uint32_t c = cell_index(cx_[i], cy_[i], cz_[i]);
+  const std::int32_t h = head_[c];
+  next_[i] = h;
+  prev_[i] = -1;
+  if (h >= 0) prev_[h] = static_cast<std::int32_t>(i);
+  head_[c] = static_cast<std::int32_t>(i);
+}
+
+void Simulation::cell_remove(std::uint32_t i) {
+  const std::int32_t nx = next_[i], pv = prev_[i];
+  if (pv >= 0) next_[pv] = nx;
+  else head_[cell_index(cx_[i], cy_[i], cz_[i])] = nx;
+  if (nx >= 0) prev_[nx] = pv;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Views
+// ---------------------------------------------------------------------------------------------
+Vec3 Simulation::position(std::size_t i) const { return flight_position(r_[i], v_[i], now_ - t_[i], g_); }
+Vec3 Simulation::velocity(std::size_t i) const { return flight_velocity(v_[i], now_ - t_[i], g_); }
+
+WallState Simulation::wall() const {
+  if (drive_.shape() == DriveShape::biparabolic) return drive_.in_segment(segment_, now_ - drive_.segment_start(segment_));
+  return drive_.at(now_);
+}
+
+double Simulation::total_energy() const {
+  double e = 0.0;
+  for (std::size_t i = 0; i < size(); ++i) {
+    const Vec3 v = velocity(i);
+    e += 0.5 * norm2(v) + 0.5 * inertia_ * norm2(w_[i]) + (pz_ ? 0.0 : g_ * position(i).z);
+  }
+  return e;
+}
+
+double Simulation::max_overlap_now() const {
+  double worst = 0.0;
+  const WallState w = wall();
+  for (std::size_t i = 0; i < size(); ++i) {
+    const Vec3 ri = position(i);
+    if (has_floor_) worst = std::max(worst, w.z + kRadius - ri.z);
+    if (!px_) worst = std::max({worst, kRadius - ri.x, ri.x - (Lx_ - kRadius)});
+    if (!py_) worst = std::max({worst, kRadius - ri.y, ri.y - (Ly_ - kRadius)});
+    for (std::size_t j = 0; j < i; ++j) {
+      const Vec3 rj = position(j);
+      const Vec3 d{min_image(ri.x - rj.x, px_, Lx_), min_image(ri.y - rj.y, py_, Ly_), min_image(ri.z - rj.z, pz_, Lz_)};
+      worst = std::max(worst, 1.0 - norm(d));
+    }
+  }
+  return worst;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Prediction: the earliest event of particle i from now (physics.md §3, §9.3)
+// ---------------------------------------------------------------------------------------------
+void Simulation::predict(std::uint32_t i) {
+  const double tau_i = now_ - t_[i];
+  const Vec3 ri = flight_position(r_[i], v_[i], tau_i, g_);
+  const Vec3 vi = flight_velocity(v_[i], tau_i, g_);
+  double best = kNever;
+  ParticleEvent ev;
+
+  // Pairs: the 27 surrounding cells (fewer at walls); periodic images from the cell offset.
+  const std::int32_t cx = cx_[i], cy = cy_[i], cz = cz_[i];
+  for (std::int32_t dz = -1; dz <= 1; ++dz) {
+    std::int32_t z = cz + dz;
+    double sz = 0.0;
+    if (pz_) {
+      if (z < 0) z += nz_, sz = -Lz_;
+      else if (z >= nz_) z -= nz_, sz = Lz_;
+    } else if (z < 0 || z >= nz_) {
+      continue;
+    }
+    for (std::int32_t dy = -1; dy <= 1; ++dy) {
+      std::int32_t y = cy + dy;
+      double sy = 0.0;
+      if (py_) {
+        if (y < 0) y += ny_, sy = -Ly_;
+        else if (y >= ny_) y -= ny_, sy = Ly_;
+      } else if (y < 0 || y >= ny_) {
+        continue;
+      }
+      for (std::int32_t dx = -1; dx <= 1; ++dx) {
+        std::int32_t x = cx + dx;
+        double sx = 0.0;
+        if (px_) {
+          if (x < 0) x += nx_, sx = -Lx_;
+          else if (x >= nx_) x -= nx_, sx = Lx_;
+        } else if (x < 0 || x >= nx_) {
+          continue;
+        }
+        for (std::int32_t j = head_[cell_index(x, y, z)]; j >= 0; j = next_[j]) {
+          if (static_cast<std::uint32_t>(j) == i) continue;
+          const double tau_j = now_ - t_[j];
+          const Vec3 rj = flight_position(r_[j], v_[j], tau_j, g_);
+          const Vec3 rij{ri.x - rj.x - sx, ri.y - rj.y - sy, ri.z - rj.z - sz};
+          const Vec3 vij = vi - flight_velocity(v_[j], tau_j, g_);
+          const double tau = predict_pair(rij, vij);
+          if (tau >= best) continue;
+          // Re-collision guard (physics.md §3.1) [PROPOSAL]: no immediate repeat with the last
+          // partner unless clearly approaching.
+          if (tau == 0.0 && j == last_partner_[i] && dot(rij, vij) > -eps_v_) {
+            ++stats_.recollision_guard;
+            continue;
+          }
+          best = tau;
+          ev = {EventType::pair, 0, j, ncoll_[j]};
+        }
+      }
+    }
+  }
+
+  // Side walls (physics.md §3.5): only from the boundary cells.
+  if (!px_) {
+    if (cx == 0) {
+      const double tau = predict_linear(ri.x - kRadius, vi.x);
+      if (tau < best) best = tau, ev = {EventType::side_wall, 0, -1, 0};
+    }
+    if (cx == nx_ - 1) {
+      const double tau = predict_linear(Lx_ - kRadius - ri.x, -vi.x);
+      if (tau < best) best = tau, ev = {EventType::side_wall, 1, -1, 0};
+    }
+  }
+  if (!py_) {
+    if (cy == 0) {
+      const double tau = predict_linear(ri.y - kRadius, vi.y);
+      if (tau < best) best = tau, ev = {EventType::side_wall, 2, -1, 0};
+    }
+    if (cy == ny_ - 1) {
+      const double tau = predict_linear(Ly_ - kRadius - ri.y, -vi.y);
+      if (tau < best) best = tau, ev = {EventType::side_wall, 3, -1, 0};
+    }
+  }
+
+  // Cell crossings (physics.md §3.6): linear in x and y, with gravity in z. A face that is a wall
+  // is never crossed (the wall event comes first).
+  {
+    const double x0 = ox_ + cx * hx_, y0 = oy_ + cy * hy_, z0 = oz_ + cz * hz_;
+    if (vi.x > 0.0 && (px_ || cx < nx_ - 1)) {
+      const double tau = std::fmax(0.0, (x0 + hx_ - ri.x) / vi.x);
+      if (tau < best) best = tau, ev = {EventType::cell, 1, -1, 0};
+    } else if (vi.x < 0.0 && (px_ || cx > 0)) {
+      const double tau = std::fmax(0.0, (ri.x - x0) / -vi.x);
+      if (tau < best) best = tau, ev = {EventType::cell, 0, -1, 0};
+    }
+    if (vi.y > 0.0 && (py_ || cy < ny_ - 1)) {
+      const double tau = std::fmax(0.0, (y0 + hy_ - ri.y) / vi.y);
+      if (tau < best) best = tau, ev = {EventType::cell, 3, -1, 0};
+    } else if (vi.y < 0.0 && (py_ || cy > 0)) {
+      const double tau = std::fmax(0.0, (ri.y - y0) / -vi.y);
+      if (tau < best) best = tau, ev = {EventType::cell, 2, -1, 0};
+    }
+    const ZCrossing zc = predict_z_faces(ri.z, vi.z, z0, z0 + hz_, pz_ ? 0.0 : g_, pz_ || cz > 0);
+    if (zc.tau < best) best = zc.tau, ev = {EventType::cell, static_cast<std::uint8_t>(zc.up ? 5 : 4), -1, 0};
+  }
+
+  // Floor (physics.md §3.3, §3.4), only for particles in rows that can reach it.
+  if (floor_candidate(i)) {
+    const double tau = predict_floor(i, ri, vi, best);
+    if (tau < best) best = tau, ev = {EventType::floor, 0, -1, 0};
+    else if (drive_.shape() == DriveShape::sine && tau == kNever && best > drive_.period()) {
+      // The sine search stopped at its one-period horizon: search again from there.
+      best = drive_.period(), ev = {EventType::floor_recheck, 0, -1, 0};
+    }
+  }
+
+  ev_[i] = ev;
+  calendar_.set(i + kGlobalSlots, now_ + best);
+}
+
+double Simulation::predict_floor(std::uint32_t, const Vec3& ri, const Vec3& vi, double horizon) {
+  switch (drive_.shape()) {
+    case DriveShape::none:  // fixed floor at z = 0
+      return next_event_quadratic(ri.z - kRadius, vi.z, -g_);
+    case DriveShape::biparabolic: {
+      const double s = now_ - drive_.segment_start(segment_);
+      const WallState w = drive_.in_segment(segment_, s);
+      return predict_floor_parabolic(ri.z - kRadius - w.z, vi.z - w.v, -g_ - w.a, drive_.half_period() - s);
+    }
+    case DriveShape::sine: {
+      const SineFloorResult res =
+          predict_floor_sine(drive_, now_, ri.z, vi.z, kRadius, g_, std::min(horizon, drive_.period()));
+      stats_.sine_iterations += static_cast<std::uint64_t>(res.iterations);
+      return res.tau;
+    }
+  }
+  return kNever;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The loop
+// ---------------------------------------------------------------------------------------------
+void Simulation::advance_to(double t) {
+  while (calendar_.top_time() <= t) step();
+  if (t > now_) now_ = t;
+}
+
+void Simulation::step() {
+  const std::uint32_t slot = calendar_.top();
+  const double t = calendar_.top_time();
+  // Zeno guard: an endless cascade of events at one instant means a bug or a resting contact
+  // without the resting-contact guard; stop with a message instead of hanging.
+  if (t == zeno_time_) {
+    if (++zeno_count_ > kZenoLimit)
+      throw std::runtime_error("more than " + std::to_string(kZenoLimit) + " events at t = " + std::to_string(t) +
+                               ": a Zeno loop (is engine.resting_guard off?)");
+  } else {
+    zeno_time_ = t, zeno_count_ = 0;
+  }
+  now_ = t;
+  ++stats_.events;
+
+  if (slot < kGlobalSlots) {
+    const EventType type = slot == kSegmentSlot ? EventType::segment : EventType::sample;
+    ++stats_.events_by_type[static_cast<std::size_t>(type)];
+    if (slot == kSegmentSlot) process_segment();
+    else process_sample();
+    return;
+  }
+  const std::uint32_t i = slot - kGlobalSlots;
+  const ParticleEvent ev = ev_[i];
+  EventType type = ev.type;
+  if (type == EventType::pair && ncoll_[ev.partner] != ev.partner_ncoll) type = EventType::invalid;
+  ++stats_.events_by_type[static_cast<std::size_t>(type)];  // the one place events are counted
+  switch (type) {
+    case EventType::pair: process_pair(i); break;
+    case EventType::floor: process_floor(i); break;
+    case EventType::side_wall: process_side_wall(i, ev.face); break;
+    case EventType::cell: process_cell(i, ev.face); break;
+    case EventType::invalid:
+    case EventType::floor_recheck:
+    case EventType::none:
+      predict(i);
+      break;
+    default: predict(i); break;
+  }
+}
+
+void Simulation::advance_particle(std::uint32_t i) {
+  const double tau = now_ - t_[i];
+  r_[i] = flight_position(r_[i], v_[i], tau, g_);
+  v_[i] = flight_velocity(v_[i], tau, g_);
+  t_[i] = now_;
+}
+
+void Simulation::record_contact(std::uint32_t i, const Impulse& imp) {
+  ++ncoll_[i];
+  t_last_[i] = now_;
+  stats_.energy.dissipation += imp.dissipated;
+  if (imp.sliding) ++stats_.sliding;
+}
+
+void Simulation::process_pair(std::uint32_t i) {
+  const std::uint32_t j = static_cast<std::uint32_t>(ev_[i].partner);
+  advance_particle(i);
+  advance_particle(j);
+  const Vec3 rij{min_image(r_[i].x - r_[j].x, px_, Lx_), min_image(r_[i].y - r_[j].y, py_, Ly_),
+                 min_image(r_[i].z - r_[j].z, pz_, Lz_)};
+  const double dist = norm(rij);
+  const Vec3 n = (1.0 / dist) * rij;  // from j to i (physics.md §4.1)
+  const Vec3 vc = contact_velocity(v_[i], w_[i], kRadius, v_[j], w_[j], kRadius, n);
+  // TC model (physics.md §5): elastic if either partner collided less than t_c ago.
+  const double tc = params_.collision.t_c;
+  const bool elastic = now_ - t_last_[i] < tc || now_ - t_last_[j] < tc;
+  const Impulse imp = contact_impulse(n, vc, 0.5, pair_law_, elastic, params_.collision.tc_tangential);
+  if (!imp.approaching) {
+    // Receding at the actual positions (round-off at a grazing contact): no impulse.
+    ++stats_.pair_misses;
+    predict(i);
+    return;
+  }
+  v_[i] += imp.dp;  // m = 1
+  v_[j] -= imp.dp;
+  const Vec3 dw = spin_change(n, imp.dp, pair_law_.q, 1.0, kRadius);
+  w_[i] += dw;
+  w_[j] += dw;
+  record_contact(i, imp);
+  record_contact(j, Impulse{});  // its dissipation is the pair's, counted once
+  last_partner_[i] = static_cast<std::int32_t>(j);
+  last_partner_[j] = static_cast<std::int32_t>(i);
+  ++stats_.pair_collisions;
+  if (elastic) ++stats_.tc_elastic;
+  stats_.max_overlap = std::max(stats_.max_overlap, 1.0 - dist);
+  if (now_ >= params_.derived.transient) {
+    ++stats_.window_pair_collisions;
+    stats_.virial += dot(rij, imp.dp);
+  }
+  predict(i);
+  predict(j);
+}
+
+void Simulation::process_floor(std::uint32_t i) {
+  advance_particle(i);
+  const WallState w = wall();
+  const Vec3 n{0.0, 0.0, 1.0};
+  const Vec3 vw{0.0, 0.0, w.v};
+  const Vec3 vc = contact_velocity(v_[i], w_[i], kRadius, vw, Vec3{}, 0.0, n);
+  const bool elastic = now_ - t_last_[i] < params_.wall_collision.t_c;
+  const Impulse imp = contact_impulse(n, vc, 1.0, wall_law_, elastic, params_.wall_collision.tc_tangential);
+  stats_.max_overlap = std::max(stats_.max_overlap, w.z + kRadius - r_[i].z);
+  if (imp.approaching) {
+    v_[i] += imp.dp;
+    w_[i] += spin_change(n, imp.dp, wall_law_.q, 1.0, kRadius);
+    stats_.energy.wall_work += w.v * imp.dp.z;  // physics.md §4.5: lab-frame work of the moving wall
+    ++stats_.floor_collisions;
+    if (elastic) ++stats_.tc_elastic;
+  }
+  // Resting-contact guard (physics.md §3.3) [PROPOSAL]: leave with at least
+  // u_min = |f2| t_c/4, f2 = −g − a_w, so the next contact falls inside the TC window.
+  if (params_.engine.resting_guard) {
+    const double u_min = std::fabs(-g_ - w.a) * params_.wall_collision.t_c * 0.25;
+    const double u = v_[i].z - w.v;
+    if (u < u_min) {
+      const double vz_new = w.v + u_min;
+      stats_.energy.guard_work += 0.5 * (vz_new * vz_new - v_[i].z * v_[i].z);
+      v_[i].z = vz_new;
+      ++stats_.resting_guard;
+    }
+  }
+  record_contact(i, imp);
+  last_partner_[i] = kFloorPartner;
+  predict(i);
+}
+
+void Simulation::process_side_wall(std::uint32_t i, std::uint8_t face) {
+  advance_particle(i);
+  const WallState w = wall();
+  // Normal into the box (physics.md §4.4); the side walls move with the box: v_wall = v_w ẑ.
+  const double sign = (face & 1) ? -1.0 : 1.0;
+  const Vec3 n = face < 2 ? Vec3{sign, 0.0, 0.0} : Vec3{0.0, sign, 0.0};
+  const Vec3 vw{0.0, 0.0, w.v};
+  const Vec3 vc = contact_velocity(v_[i], w_[i], kRadius, vw, Vec3{}, 0.0, n);
+  const bool elastic = now_ - t_last_[i] < params_.wall_collision.t_c;
+  const Impulse imp = contact_impulse(n, vc, 1.0, wall_law_, elastic, params_.wall_collision.tc_tangential);
+  const double gap = face == 0 ? r_[i].x - kRadius : face == 1 ? Lx_ - kRadius - r_[i].x
+                   : face == 2 ? r_[i].y - kRadius : Ly_ - kRadius - r_[i].y;
+  stats_.max_overlap = std::max(stats_.max_overlap, -gap);
+  if (imp.approaching) {
+    v_[i] += imp.dp;
+    w_[i] += spin_change(n, imp.dp, wall_law_.q, 1.0, kRadius);
+    stats_.energy.wall_work += w.v * imp.dp.z;
+    ++stats_.side_wall_collisions;
+    if (elastic) ++stats_.tc_elastic;
+  }
+  record_contact(i, imp);
+  last_partner_[i] = kWallPartner - face;
+  predict(i);
+}
+
+void Simulation::process_cell(std::uint32_t i, std::uint8_t face) {
+  // The particle moves to the neighbour through the recorded face; its cell is never recomputed
+  // from the position (physics.md §3.6). The trajectory is unchanged: no counter changes.
+  advance_particle(i);
+  cell_remove(i);
+  switch (face) {
+    case 0: if (--cx_[i] < 0) cx_[i] += nx_, r_[i].x += Lx_; break;
+    case 1: if (++cx_[i] >= nx_) cx_[i] -= nx_, r_[i].x -= Lx_; break;
+    case 2: if (--cy_[i] < 0) cy_[i] += ny_, r_[i].y += Ly_; break;
+    case 3: if (++cy_[i] >= ny_) cy_[i] -= ny_, r_[i].y -= Ly_; break;
+    case 4: if (--cz_[i] < 0) cz_[i] += nz_, r_[i].z += Lz_; break;
+    case 5:
+      if (++cz_[i] >= nz_) {
+        if (pz_) cz_[i] -= nz_, r_[i].z -= Lz_;
+        else grow_layers(cz_[i] + 1);
+      }
+      break;
+    default: break;
+  }
+  cell_insert(i);
+  predict(i);
+}
+
+void Simulation::process_segment() {
+  // physics.md §3.3 option 1: one global event per half period; floor candidates get their floor
+  // prediction for the new segment when it is earlier than their current event.
+  ++segment_;
+  calendar_.set(kSegmentSlot, drive_.segment_start(segment_ + 1));
+  for (std::int32_t z = 0; z <= std::min(floor_rows_, nz_ - 1); ++z)
+    for (std::int32_t y = 0; y < ny_; ++y)
+      for (std::int32_t x = 0; x < nx_; ++x)
+        for (std::int32_t j = head_[cell_index(x, y, z)]; j >= 0; j = next_[j]) {
+          const auto i = static_cast<std::uint32_t>(j);
+          const double tau_i = now_ - t_[i];
+          const double tau = predict_floor(i, flight_position(r_[i], v_[i], tau_i, g_), flight_velocity(v_[i], tau_i, g_), kNever);
+          if (now_ + tau < calendar_.time(i + kGlobalSlots)) {
+            ev_[i] = {EventType::floor, 0, -1, 0};
+            calendar_.set(i + kGlobalSlots, now_ + tau);
+          }
+        }
+}
+
+void Simulation::process_sample() {
+  if (std::isnan(stats_.window_start)) stats_.window_start = now_;
+  // Summary accumulators (lab frame): ⟨|v|²⟩, ⟨I|w|²⟩, z_cm mean and variance (Welford).
+  double v2 = 0.0, w2 = 0.0, z = 0.0;
+  for (std::size_t i = 0; i < size(); ++i) {
+    v2 += norm2(velocity(i));
+    w2 += inertia_ * norm2(w_[i]);
+    z += position(i).z;
+  }
+  const double zcm = z / static_cast<double>(size());
+  ++stats_.samples;
+  stats_.sum_v2 += v2;
+  stats_.sum_Iw2 += w2;
+  const double delta = zcm - stats_.zcm_mean;
+  stats_.zcm_mean += delta / static_cast<double>(stats_.samples);
+  stats_.zcm_m2 += delta * (zcm - stats_.zcm_mean);
+  if (sample_hook_) sample_hook_(*this);
+  ++sample_k_;
+  const auto& d = params_.derived;
+  calendar_.set(kSampleSlot, sample_k_ < d.samples ? d.transient + static_cast<double>(sample_k_) * d.sample_interval : kNever);
+}
+
+}  // namespace lfo::sim
