@@ -36,3 +36,7 @@ add_test(NAME install.find_package COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BI
          -DSRC=${PROJECT_SOURCE_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install_work
          -P ${CMAKE_CURRENT_SOURCE_DIR}/install/consume.cmake)
 set_tests_properties(install.find_package PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+
+lfo_add_test(test_sim_predict SOURCES sim/test_predict.cpp LIBS lfo::sim)
+lfo_add_test(test_sim_collide SOURCES sim/test_collide.cpp LIBS lfo::sim)
+lfo_add_test(test_sim_engine SOURCES sim/test_engine.cpp LIBS lfo::sim)

@@ -90,10 +90,15 @@ void resolve(Params& p) {
   if (shape.nx < 1 || shape.ny < 1)
     fail("init.perturbation = " + num(p.init.perturbation) + " leaves no room for a lattice site across the box: allowed ≤ " +
          num(0.5 * (std::min(p.box.lx, p.box.ly) - 1.0)));
-  if (p.box.z == ZBoundary::periodic && shape.nx * shape.ny * shape.nz_max < d.n)
+  if (p.box.z == ZBoundary::periodic && shape.nx * shape.ny * shape.nz_max < d.n) {
+    // Largest spacing whose lattice holds N: k sites per side with k³ ≥ N (cubic boxes).
+    const double per_side = std::ceil(std::cbrt(static_cast<double>(d.n)) - 1e-9);
+    const double fit = std::min({p.box.lx, p.box.ly, p.box.lz}) / per_side;
     fail("particles: N = " + std::to_string(d.n) + " does not fit the initial lattice of the periodic box (at most " +
-         std::to_string(shape.nx * shape.ny * shape.nz_max) + " sites with init.spacing = " + num(p.init.spacing) + ")");
-
+         std::to_string(shape.nx * shape.ny * shape.nz_max) + " sites with init.spacing = " + num(p.init.spacing) +
+         "): allowed init.spacing ≤ " + num(std::floor(fit * 1000.0) / 1000.0) +
+         " with init.perturbation ≤ (spacing − 1)/2");
+  }
   if (p.box.z == ZBoundary::open && p.init.z0) {
     const double lowest = p.drive.amplitude + 0.5 + p.init.perturbation;
     if (*p.init.z0 < lowest)

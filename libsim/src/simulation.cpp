@@ -429,22 +429,19 @@ void Simulation::process_pair(std::uint32_t i) {
                  min_image(r_[i].z - r_[j].z, pz_, Lz_)};
   const double dist = norm(rij);
   const Vec3 n = (1.0 / dist) * rij;  // from j to i (physics.md §4.1)
-  const Vec3 vc = contact_velocity(v_[i], w_[i], kRadius, v_[j], w_[j], kRadius, n);
   // TC model (physics.md §5): elastic if either partner collided less than t_c ago.
   const double tc = params_.collision.t_c;
   const bool elastic = now_ - t_last_[i] < tc || now_ - t_last_[j] < tc;
-  const Impulse imp = contact_impulse(n, vc, 0.5, pair_law_, elastic, params_.collision.tc_tangential);
+  SphereVelocity si{v_[i], w_[i]}, sj{v_[j], w_[j]};
+  const Impulse imp = collide_spheres(si, sj, n, kRadius, pair_law_, elastic, params_.collision.tc_tangential);
   if (!imp.approaching) {
     // Receding at the actual positions (round-off at a grazing contact): no impulse.
     ++stats_.pair_misses;
     predict(i);
     return;
   }
-  v_[i] += imp.dp;  // m = 1
-  v_[j] -= imp.dp;
-  const Vec3 dw = spin_change(n, imp.dp, pair_law_.q, 1.0, kRadius);
-  w_[i] += dw;
-  w_[j] += dw;
+  v_[i] = si.v, w_[i] = si.w;
+  v_[j] = sj.v, w_[j] = sj.w;
   record_contact(i, imp);
   record_contact(j, Impulse{});  // its dissipation is the pair's, counted once
   last_partner_[i] = static_cast<std::int32_t>(j);
@@ -463,15 +460,13 @@ void Simulation::process_pair(std::uint32_t i) {
 void Simulation::process_floor(std::uint32_t i) {
   advance_particle(i);
   const WallState w = wall();
-  const Vec3 n{0.0, 0.0, 1.0};
-  const Vec3 vw{0.0, 0.0, w.v};
-  const Vec3 vc = contact_velocity(v_[i], w_[i], kRadius, vw, Vec3{}, 0.0, n);
   const bool elastic = now_ - t_last_[i] < params_.wall_collision.t_c;
-  const Impulse imp = contact_impulse(n, vc, 1.0, wall_law_, elastic, params_.wall_collision.tc_tangential);
+  SphereVelocity si{v_[i], w_[i]};
+  const Impulse imp = collide_wall(si, Vec3{0.0, 0.0, 1.0}, Vec3{0.0, 0.0, w.v}, kRadius, wall_law_, elastic,
+                                   params_.wall_collision.tc_tangential);
   stats_.max_overlap = std::max(stats_.max_overlap, w.z + kRadius - r_[i].z);
   if (imp.approaching) {
-    v_[i] += imp.dp;
-    w_[i] += spin_change(n, imp.dp, wall_law_.q, 1.0, kRadius);
+    v_[i] = si.v, w_[i] = si.w;
     stats_.energy.wall_work += w.v * imp.dp.z;  // physics.md §4.5: lab-frame work of the moving wall
     ++stats_.floor_collisions;
     if (elastic) ++stats_.tc_elastic;
@@ -499,16 +494,15 @@ void Simulation::process_side_wall(std::uint32_t i, std::uint8_t face) {
   // Normal into the box (physics.md §4.4); the side walls move with the box: v_wall = v_w ẑ.
   const double sign = (face & 1) ? -1.0 : 1.0;
   const Vec3 n = face < 2 ? Vec3{sign, 0.0, 0.0} : Vec3{0.0, sign, 0.0};
-  const Vec3 vw{0.0, 0.0, w.v};
-  const Vec3 vc = contact_velocity(v_[i], w_[i], kRadius, vw, Vec3{}, 0.0, n);
   const bool elastic = now_ - t_last_[i] < params_.wall_collision.t_c;
-  const Impulse imp = contact_impulse(n, vc, 1.0, wall_law_, elastic, params_.wall_collision.tc_tangential);
+  SphereVelocity si{v_[i], w_[i]};
+  const Impulse imp = collide_wall(si, n, Vec3{0.0, 0.0, w.v}, kRadius, wall_law_, elastic,
+                                   params_.wall_collision.tc_tangential);
   const double gap = face == 0 ? r_[i].x - kRadius : face == 1 ? Lx_ - kRadius - r_[i].x
                    : face == 2 ? r_[i].y - kRadius : Ly_ - kRadius - r_[i].y;
   stats_.max_overlap = std::max(stats_.max_overlap, -gap);
   if (imp.approaching) {
-    v_[i] += imp.dp;
-    w_[i] += spin_change(n, imp.dp, wall_law_.q, 1.0, kRadius);
+    v_[i] = si.v, w_[i] = si.w;
     stats_.energy.wall_work += w.v * imp.dp.z;
     ++stats_.side_wall_collisions;
     if (elastic) ++stats_.tc_elastic;

@@ -80,3 +80,40 @@ inline Vec3 spin_change(const Vec3& n, const Vec3& dp, double q, double m, doubl
 }
 
 }  // namespace lfo::sim
+
+namespace lfo::sim {
+
+/// Translational and angular velocity of one sphere.
+struct SphereVelocity {
+  Vec3 v, w;
+};
+
+/// Collision of two equal spheres (m = 1, radius a) with unit normal n from j to i (physics.md
+/// §4.1–4.2): m_ij = 1/2, v_i' = v_i + Δp, v_j' = v_j − Δp, w' = w − (1/(q a)) n × Δp for both.
+/// Returns the impulse; the velocities are updated only when the spheres approach.
+inline Impulse collide_spheres(SphereVelocity& i, SphereVelocity& j, const Vec3& n, double a, const CollisionLaw& law,
+                               bool elastic, TcTangential tc) {
+  const Vec3 vc = contact_velocity(i.v, i.w, a, j.v, j.w, a, n);
+  const Impulse imp = contact_impulse(n, vc, 0.5, law, elastic, tc);
+  if (!imp.approaching) return imp;
+  i.v += imp.dp;
+  j.v -= imp.dp;
+  const Vec3 dw = spin_change(n, imp.dp, law.q, 1.0, a);
+  i.w += dw;
+  j.w += dw;
+  return imp;
+}
+
+/// Collision of a sphere (m = 1, radius a) with an infinitely massive, non-rotating wall moving
+/// with velocity v_wall; n is the wall normal into the box (physics.md §4.4): m_ij → m_i.
+inline Impulse collide_wall(SphereVelocity& s, const Vec3& n, const Vec3& v_wall, double a, const CollisionLaw& law,
+                            bool elastic, TcTangential tc) {
+  const Vec3 vc = contact_velocity(s.v, s.w, a, v_wall, Vec3{}, 0.0, n);
+  const Impulse imp = contact_impulse(n, vc, 1.0, law, elastic, tc);
+  if (!imp.approaching) return imp;
+  s.v += imp.dp;
+  s.w += spin_change(n, imp.dp, law.q, 1.0, a);
+  return imp;
+}
+
+}  // namespace lfo::sim

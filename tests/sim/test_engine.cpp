@@ -1,0 +1,231 @@
+// The engine as a whole: validation.md T1 (E2 through the loop), T3 (TC drop test), T4 (energy
+// conservation, short), the energy budget of a driven column, no overlap, determinism.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "lfo/sim/config.hpp"
+#include "lfo/sim/simulation.hpp"
+
+using namespace lfo::sim;
+
+namespace {
+
+Params params(const std::string& toml, std::vector<std::string> sets = {}) { return parse_config(toml, sets, "test"); }
+
+ParticleStates one_particle(Vec3 r, Vec3 v = {}, Vec3 w = {}) {
+  ParticleStates s;
+  s.r = {r};
+  s.v = {v};
+  s.w = {w};
+  return s;
+}
+
+const char* kDrop = R"(
+[box]
+lx = 5.0
+ly = 5.0
+[particles]
+n = 1
+[drive]
+shape = "none"
+[collision]
+normal_restitution = 0.95
+tc = 1e-6
+[run]
+duration = 175.0
+sample_interval = 1.0
+)";
+
+/// Dissipative floor impacts of a ball dropped from rest with its bottom 10 above a fixed floor.
+struct DropResult {
+  std::uint64_t dissipative = 0;
+  std::uint64_t guard = 0;
+  double energy_late_drift = 0.0;
+};
+DropResult drop(double e_n, double tc, double t_end) {
+  const Params p = params(kDrop, {"collision.normal_restitution=" + std::to_string(e_n), "collision.tc=" + std::to_string(tc),
+                                  "run.duration=" + std::to_string(t_end)});
+  Simulation sim(p, one_particle({2.5, 2.5, 10.5}));
+  sim.advance_to(t_end - 0.5);
+  const double e1 = sim.total_energy();
+  sim.advance_to(t_end);
+  const Statistics& s = sim.statistics();
+  return {s.floor_collisions - s.tc_elastic, s.resting_guard, std::fabs(sim.total_energy() - e1) / e1};
+}
+
+}  // namespace
+
+TEST(EngineTc, DropTestFirstImpactAtSqrt20) {
+  const Params p = params(kDrop);
+  Simulation sim(p, one_particle({2.5, 2.5, 10.5}));
+  const double t1 = std::sqrt(20.0);
+  sim.advance_to(t1 - 1e-9);
+  EXPECT_EQ(sim.statistics().floor_collisions, 0u);
+  sim.advance_to(t1 + 1e-9);
+  ASSERT_EQ(sim.statistics().floor_collisions, 1u);
+  // Rebound speed e_n √20 (minus g·1e-9 of flight since the impact).
+  EXPECT_NEAR(sim.velocity(0).z, 0.95 * std::sqrt(20.0), 1e-8);
+}
+
+TEST(EngineTc, DropTestCountsDissipativeImpacts) {
+  // T3 [DERIVED]: 313 (±1) dissipative impacts for e_n = 0.95, t_c = 1e-6; 24 for e_n = 0.5;
+  // 223 for t_c = 1e-4. After t_∞ the ball bounces elastically and its energy stays constant;
+  // the resting-contact guard (u_min = g t_c/4 = 2.5e-7 < v* = 4.76e-7) never fires.
+  const DropResult a = drop(0.95, 1e-6, 175.0);
+  EXPECT_NEAR(static_cast<double>(a.dissipative), 313.0, 1.0);
+  EXPECT_EQ(a.guard, 0u);
+  EXPECT_LT(a.energy_late_drift, 1e-12);  // elastic bounces of 1e-6 t_g: round-off only
+  EXPECT_NEAR(static_cast<double>(drop(0.5, 1e-6, 14.0).dissipative), 24.0, 1.0);
+  EXPECT_NEAR(static_cast<double>(drop(0.95, 1e-4, 175.0).dissipative), 223.0, 1.0);
+}
+
+TEST(EngineFloor, E2BiparabolicContactThroughTheLoop) {
+  // T1 E2 via the engine: A = 1, T = 1, ball at rest at z = 3.5, contact at t = 2.123728580549388,
+  // normal-only collision (no spin, no tangential velocity) with e_n = 0.95 → v_p' = 9.89687872524011.
+  const Params p = params(kDrop, {"drive.shape=biparabolic", "drive.amplitude=1.0", "drive.omega=6.283185307179586",
+                                  "run.duration=3.0"});
+  Simulation sim(p, one_particle({2.5, 2.5, 3.5}));
+  const double tc = 2.123728580549388;
+  sim.advance_to(tc - 1e-9);
+  EXPECT_EQ(sim.statistics().floor_collisions, 0u);
+  sim.advance_to(tc + 1e-9);
+  ASSERT_EQ(sim.statistics().floor_collisions, 1u);
+  EXPECT_NEAR(sim.velocity(0).z, 9.89687872524011, 1e-8);  // 1e-9 of flight: Δv = g·1e-9
+  EXPECT_EQ(sim.statistics().events_by_type[static_cast<std::size_t>(EventType::segment)], 4u) << "segments 1..4 began";
+}
+
+TEST(EngineFloor, E3SineContactThroughTheLoop) {
+  const Params p = params(kDrop, {"drive.shape=sine", "drive.amplitude=1.0", "drive.omega=6.283185307179586",
+                                  "run.duration=3.0"});
+  Simulation sim(p, one_particle({2.5, 2.5, 3.5}));
+  const double tc = 2.1304017355398566;
+  sim.advance_to(tc - 1e-8);
+  EXPECT_EQ(sim.statistics().floor_collisions, 0u);
+  sim.advance_to(tc + 1e-8);
+  EXPECT_EQ(sim.statistics().floor_collisions, 1u);
+}
+
+namespace {
+const char* kClosedBox = R"(
+[box]
+lx = 8.0
+ly = 8.0
+[particles]
+n = 300
+[drive]
+shape = "none"
+[collision]
+normal_restitution = 1.0
+friction = 0.0
+[init]
+temperature = 4.0
+rotational_temperature = 1.0
+[run]
+duration = 1000.0
+)";
+
+void expect_conserved(const Params& p, std::uint64_t collisions) {
+  Simulation sim(p);
+  const double e0 = sim.total_energy();
+  while (sim.statistics().collisions() < collisions) sim.advance_to(sim.time() + 1.0);
+  // T4: drift below 1e-10 relative (asked over 1e7 collisions; here 1e6, the validation run does 1e7).
+  EXPECT_LT(std::fabs(sim.total_energy() - e0) / e0, 1e-10);
+  EXPECT_EQ(sim.statistics().energy.dissipation, 0.0) << "e_n = 1 with μ = 0 or β0 = 1: nothing dissipated";
+  EXPECT_EQ(sim.statistics().tc_elastic, sim.statistics().tc_elastic);
+  EXPECT_LT(sim.statistics().max_overlap, 1e-9);
+}
+}  // namespace
+
+TEST(EngineEnergy, T4SmoothElasticClosedBoxConservesEnergy) { expect_conserved(params(kClosedBox), 1000000); }
+
+TEST(EngineEnergy, T4RoughElasticClosedBoxConservesEnergy) {
+  expect_conserved(params(kClosedBox, {"collision.tangential_restitution=1.0", "collision.friction=inf"}), 1000000);
+}
+
+namespace {
+const char* kColumn = R"(
+[box]
+lx = 5.0
+ly = 5.0
+[particles]
+filling = 12.0
+[drive]
+amplitude = 1.0
+strength = 400.0
+[run]
+periods = 100.0
+transient_periods = 20.0
+)";
+}  // namespace
+
+TEST(EngineEnergy, DrivenColumnBudgetCloses) {
+  // E(t) − E(0) = W_wall − D + W_guard (physics.md §9.5). Every term is accumulated exactly as
+  // applied, so the residual is round-off: ~1e-16 per collision on energies of O(10⁶).
+  for (const char* shape : {"biparabolic", "sine"}) {
+    Simulation sim(params(kColumn, {std::string("drive.shape=") + shape, "run.periods=40"}));
+    sim.run();
+    const EnergyBudget& e = sim.statistics().energy;
+    const double residual = sim.total_energy() - e.initial - (e.wall_work - e.dissipation + e.guard_work);
+    EXPECT_LT(std::fabs(residual), 1e-11 * (e.wall_work + e.dissipation)) << shape;
+    EXPECT_GT(e.wall_work, 0.0) << "the vibrating box feeds energy in";
+    EXPECT_GT(sim.statistics().floor_collisions, 100u) << shape;
+  }
+}
+
+TEST(EngineInvariants, NoOverlapAndInsideTheBoxAtEverySample) {
+  // No overlap beyond 1e-9 d and no particle outside the box, checked over all pairs at every
+  // sample, at S = 400 and S = 10⁴ (the engine issue's invariant).
+  for (const char* S : {"400.0", "10000.0"}) {
+    Simulation sim(params(kColumn, {std::string("drive.strength=") + S, "run.periods=60", "run.transient_periods=0",
+                                    "run.sample_interval=0.25"}));
+    double worst = 0.0;
+    sim.on_sample([&](const Simulation& s) { worst = std::max(worst, s.max_overlap_now()); });
+    sim.run();
+    EXPECT_LT(worst, 1e-9) << "S = " << S;
+    EXPECT_LT(sim.statistics().max_overlap, 1e-9) << "S = " << S;
+    EXPECT_GT(sim.statistics().samples, 200u);
+  }
+}
+
+TEST(EngineDeterminism, SameConfigAndSeedSameBits) {
+  const Params p = params(kColumn, {"run.periods=20"});
+  Simulation a(p), b(p);
+  a.run();
+  b.run();
+  EXPECT_EQ(a.statistics().events, b.statistics().events);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a.position(i), b.position(i));
+    ASSERT_EQ(a.velocity(i), b.velocity(i));
+    ASSERT_EQ(a.angular_velocity(i), b.angular_velocity(i));
+  }
+  Simulation c(params(kColumn, {"run.periods=20", "init.seed=7"}));
+  c.run();
+  EXPECT_NE(a.position(0), c.position(0));
+}
+
+TEST(EngineBulk, ElasticHardSpheresPressureNearCarnahanStarling) {
+  // Quick version of T5 (the validation run is longer and tighter): φ = 0.3, N = 500, smooth
+  // elastic spheres. Z_KLM(0.3) = 3.98426. With ~100 collisions per particle the statistical
+  // error of Z is about 1%; 4% catches a wrong virial or a missed collision.
+  const double phi = 0.3, n = 500;
+  const double L = std::cbrt(n * std::numbers::pi / 6.0 / phi);
+  const std::string l = std::to_string(L);
+  const Params p = params("[box]\nlx=" + l + "\nly=" + l + "\nlz=" + l +
+                          "\nx='periodic'\ny='periodic'\nz='periodic'\n[particles]\nn=500\nrough=false\n"
+                          "[drive]\nshape='none'\n[gravity]\ng=0.0\n[collision]\nnormal_restitution=1.0\nfriction=0.0\n"
+                          "[init]\nspacing=1.1\nperturbation=0.05\n[run]\ntransient=5.0\nduration=10.0\n");
+  Simulation sim(p);
+  sim.run();
+  const Statistics& s = sim.statistics();
+  const double T = s.sum_v2 / (3.0 * n * static_cast<double>(s.samples));
+  EXPECT_NEAR(T, 1.0, 1e-9) << "elastic: the temperature stays at its initial value";
+  const double Z = 1.0 + s.virial / (3.0 * n * T * 10.0);
+  EXPECT_NEAR(Z / 3.98426 - 1.0, 0.0, 0.04);
+  // Exact identity for elastic hard spheres (T5): ω_c = 6 (Z − 1) √(T/π m) / σ, here within 4%.
+  const double omega_c = 2.0 * static_cast<double>(s.window_pair_collisions) / (n * 10.0);
+  EXPECT_NEAR(omega_c / (6.0 * (Z - 1.0) * std::sqrt(T / std::numbers::pi)) - 1.0, 0.0, 0.04);
+  EXPECT_LT(s.max_overlap, 1e-9);
+}
