@@ -19,7 +19,7 @@ namespace {
 // ---------------------------------------------------------------------------------------------
 // The schema: every section and key (docs/config.md documents each one).
 // ---------------------------------------------------------------------------------------------
-constexpr std::array<std::string_view, 46> kKeys = {
+constexpr std::string_view kKeys[] = {
     "box.lx", "box.ly", "box.lz", "box.x", "box.y", "box.z",
     "particles.n", "particles.filling", "particles.rough", "particles.inertia_factor",
     "drive.shape", "drive.amplitude", "drive.omega", "drive.strength", "drive.gamma",
@@ -33,11 +33,9 @@ constexpr std::array<std::string_view, 46> kKeys = {
     "run.periods", "run.transient_periods", "run.duration", "run.transient",
     "run.sample_interval", "run.checkpoint_interval",
     "output.profile_bin", "output.snapshot_interval", "output.fields",
-    "engine.resting_guard", "engine.cell_size",
-    // keep the count above in step
-    "", ""};
+    "engine.resting_guard", "engine.cell_size", "engine.neighbours", "engine.neighbour_shell"};
 
-std::span<const std::string_view> keys() { return {kKeys.data(), kKeys.size() - 2}; }
+std::span<const std::string_view> keys() { return kKeys; }
 
 /// Groups of keys of which at most one may be given; an override of one member replaces the others.
 constexpr std::array<std::array<std::string_view, 3>, 4> kExclusive = {{
@@ -202,6 +200,8 @@ constexpr std::array<std::pair<std::string_view, DriveShape>, 3> kShape = {
 constexpr std::array<std::pair<std::string_view, TcTangential>, 3> kTcTan = {
     {{"smooth", TcTangential::smooth}, {"rough_elastic", TcTangential::rough_elastic}, {"keep", TcTangential::keep}}};
 constexpr std::array<std::pair<std::string_view, InitKind>, 1> kInit = {{{"lattice", InitKind::lattice}}};
+constexpr std::array<std::pair<std::string_view, NeighbourSearch>, 2> kNeighbours = {
+    {{"lists", NeighbourSearch::lists}, {"cells", NeighbourSearch::cells}}};
 
 CollisionParams read_collision(const Reader& r, const std::string& sec, const CollisionParams& def) {
   CollisionParams c;
@@ -383,6 +383,8 @@ Params parse_config(std::string_view toml_text, std::span<const std::string> ove
   // [engine]
   p.engine.resting_guard = r.boolean("engine.resting_guard", true);
   p.engine.cell_size = r.number("engine.cell_size", 1.0, 1.0, kInf, false, true);
+  p.engine.neighbours = r.choice("engine.neighbours", NeighbourSearch::lists, kNeighbours);
+  p.engine.neighbour_shell = r.number("engine.neighbour_shell", 0.5, 0.0, 2.0, true, false);
 
   try {
     resolve(p);  // converts periods to t_g and checks the cross-key constraints
@@ -451,6 +453,8 @@ void visit_config(const Params& p, const ConfigVisitor& f) {
   f("output", "fields", p.output.fields);
   f("engine", "resting_guard", p.engine.resting_guard);
   f("engine", "cell_size", p.engine.cell_size);
+  f("engine", "neighbours", str(p.engine.neighbours));
+  f("engine", "neighbour_shell", p.engine.neighbour_shell);
 }
 
 std::string to_toml(const Params& p) {

@@ -1,5 +1,6 @@
 #include "lfo/sim/params.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -41,11 +42,13 @@ void resolve(Params& p) {
     if (g != 0.0) fail("box.z = \"periodic\" needs gravity.g = 0 (got " + num(g) + "); it is for bulk tests");
     if (p.drive.shape != DriveShape::none) fail("box.z = \"periodic\" needs drive.shape = \"none\"; it is for bulk tests");
   }
-  const double cell = p.engine.cell_size;
+  // Cells must be at least one diameter (cells) or one neighbour-list diameter (lists) wide.
+  const double cell = p.engine.neighbours == NeighbourSearch::lists ? std::max(p.engine.cell_size, 1.0 + p.engine.neighbour_shell)
+                                                                     : p.engine.cell_size;
   auto check_extent = [&](const char* key, double l, bool periodic) {
     if (periodic && l < 3.0 * cell)
-      fail(std::string(key) + " = " + num(l) + " is out of range for a periodic side: allowed ≥ 3 × engine.cell_size = " +
-           num(3.0 * cell));
+      fail(std::string(key) + " = " + num(l) + " is out of range for a periodic side: allowed ≥ 3 cells = " +
+           num(3.0 * cell) + " (engine.cell_size, or 1 + engine.neighbour_shell with neighbour lists)");
     if (!periodic && l < 1.0) fail(std::string(key) + " = " + num(l) + " is out of range: allowed ≥ 1 (one diameter)");
   };
   check_extent("box.lx", p.box.lx, p.box.x == SideBoundary::periodic);
@@ -146,5 +149,6 @@ std::string_view to_string(TcTangential t) {
   return "?";
 }
 std::string_view to_string(InitKind) { return "lattice"; }
+std::string_view to_string(NeighbourSearch n) { return n == NeighbourSearch::lists ? "lists" : "cells"; }
 
 }  // namespace lfo::sim

@@ -36,6 +36,7 @@ std::string_view to_string(EventType t) {
     case EventType::floor: return "floor";
     case EventType::side_wall: return "side_wall";
     case EventType::cell: return "cell";
+    case EventType::neighbour_list: return "neighbour_list";
     case EventType::floor_recheck: return "floor_recheck";
     case EventType::segment: return "segment";
     case EventType::sample: return "sample";
@@ -61,6 +62,9 @@ void Simulation::init(const ParticleStates& state, double t0) {
   wall_law_ = {p.wall_collision.e_n, p.wall_collision.beta0, p.wall_collision.mu, p.particles.inertia_factor,
                p.particles.rough};
   has_floor_ = p.box.z == ZBoundary::open;
+  lists_ = p.engine.neighbours == NeighbourSearch::lists;
+  shell_ = p.engine.neighbour_shell;
+  list_radius2_ = (1.0 + shell_) * (1.0 + shell_);
   // Velocity scale of the re-collision guard (physics.md §3.1): 1e-12 × a typical speed.
   eps_v_ = 1e-12 * std::max({1.0, drive_.max_speed(), std::sqrt(p.init.temperature)});
 
@@ -68,10 +72,9 @@ void Simulation::init(const ParticleStates& state, double t0) {
   if (n == 0 || state.v.size() != n || state.w.size() != n) throw std::invalid_argument("Simulation: inconsistent particle states");
   if (n >= static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()) - kGlobalSlots)
     throw std::invalid_argument("Simulation: too many particles");
-  r_ = state.r;
-  v_ = state.v;
+  k_.assign(n, Kinematics{});
+  for (std::size_t i = 0; i < n; ++i) k_[i] = Kinematics{state.r[i], t0, state.v[i]};
   w_ = state.w;
-  t_.assign(n, t0);
   t_last_.assign(n, -std::numeric_limits<double>::infinity());
   ncoll_.assign(n, 0);
   last_partner_.assign(n, -1);
@@ -100,7 +103,8 @@ void Simulation::init(const ParticleStates& state, double t0) {
 // ---------------------------------------------------------------------------------------------
 void Simulation::cell_setup() {
   const Params& p = params_;
-  const double cs = p.engine.cell_size;
+  // Lists: cells hold list centres and must be one list diameter wide (1 + shell).
+  const double cs = lists_ ? std::max(p.engine.cell_size, 1.0 + shell_) : p.engine.cell_size;
   auto axis = [&](double l, bool periodic, std::int32_t& nc, double& h, double& o) {
     if (periodic) {
       nc = static_cast<std::int32_t>(std::floor(l / cs));
@@ -127,9 +131,11 @@ void Simulation::cell_setup() {
     hz_ = cs;
     oz_ = -drive_.amplitude() + kRadius;
     nz_ = 1;
-    floor_rows_ = static_cast<std::int32_t>(std::ceil(2.0 * drive_.amplitude() / hz_));
+    // Centres (list centres within shell/2) that can reach the highest floor position A + a.
+    floor_reach_ = drive_.amplitude() + kRadius + (lists_ ? 0.5 * shell_ : 0.0);
+    floor_rows_ = static_cast<std::int32_t>(std::ceil((floor_reach_ - oz_) / hz_));
   }
-  const std::size_t n = r_.size();
+  const std::size_t n = k_.size();
   next_.assign(n, -1);
   prev_.assign(n, -1);
   cx_.assign(n, 0);
@@ -141,21 +147,30 @@ void Simulation::cell_setup() {
   };
   std::int32_t top = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    if (px_) r_[i].x -= Lx_ * std::floor(r_[i].x / Lx_);
-    if (py_) r_[i].y -= Ly_ * std::floor(r_[i].y / Ly_);
-    if (pz_) r_[i].z -= Lz_ * std::floor(r_[i].z / Lz_);
-    cx_[i] = locate(r_[i].x, ox_, hx_, nx_);
-    cy_[i] = locate(r_[i].y, oy_, hy_, ny_);
+    if (px_) k_[i].r.x -= Lx_ * std::floor(k_[i].r.x / Lx_);
+    if (py_) k_[i].r.y -= Ly_ * std::floor(k_[i].r.y / Ly_);
+    if (pz_) k_[i].r.z -= Lz_ * std::floor(k_[i].r.z / Lz_);
+    cx_[i] = locate(k_[i].r.x, ox_, hx_, nx_);
+    cy_[i] = locate(k_[i].r.y, oy_, hy_, ny_);
     if (pz_) {
-      cz_[i] = locate(r_[i].z, oz_, hz_, nz_);
+      cz_[i] = locate(k_[i].r.z, oz_, hz_, nz_);
     } else {
-      cz_[i] = static_cast<std::int32_t>(std::max(0.0, std::floor((r_[i].z - oz_) / hz_)));
+      cz_[i] = static_cast<std::int32_t>(std::max(0.0, std::floor((k_[i].r.z - oz_) / hz_)));
       top = std::max(top, cz_[i]);
     }
   }
   head_.assign(static_cast<std::size_t>(nx_) * ny_ * nz_, -1);
   if (!pz_) grow_layers(top + 1);
   for (std::uint32_t i = 0; i < n; ++i) cell_insert(i);
+  if (lists_) {
+    R_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) R_[i] = k_[i].r;
+    list_count_.assign(n, 0);
+    list_.assign(n * cap_, -1);
+    initial_build_ = true;
+    for (std::uint32_t i = 0; i < n; ++i) build_list(i);
+    initial_build_ = false;
+  }
 }
 
 void Simulation::grow_layers(std::int32_t nz) {
@@ -187,8 +202,8 @@ void Simulation::cell_remove(std::uint32_t i) {
 // ---------------------------------------------------------------------------------------------
 // Views
 // ---------------------------------------------------------------------------------------------
-Vec3 Simulation::position(std::size_t i) const { return flight_position(r_[i], v_[i], now_ - t_[i], g_); }
-Vec3 Simulation::velocity(std::size_t i) const { return flight_velocity(v_[i], now_ - t_[i], g_); }
+Vec3 Simulation::position(std::size_t i) const { return flight_position(k_[i].r, k_[i].v, now_ - k_[i].t, g_); }
+Vec3 Simulation::velocity(std::size_t i) const { return flight_velocity(k_[i].v, now_ - k_[i].t, g_); }
 
 WallState Simulation::wall() const {
   if (drive_.shape() == DriveShape::biparabolic) return drive_.in_segment(segment_, now_ - drive_.segment_start(segment_));
@@ -225,100 +240,147 @@ double Simulation::max_overlap_now() const {
 // Prediction: the earliest event of particle i from now (physics.md §3, §9.3)
 // ---------------------------------------------------------------------------------------------
 void Simulation::predict(std::uint32_t i) {
-  const double tau_i = now_ - t_[i];
-  const Vec3 ri = flight_position(r_[i], v_[i], tau_i, g_);
-  const Vec3 vi = flight_velocity(v_[i], tau_i, g_);
+  const double tau_i = now_ - k_[i].t;
+  const Vec3 ri = flight_position(k_[i].r, k_[i].v, tau_i, g_);
+  const Vec3 vi = flight_velocity(k_[i].v, tau_i, g_);
   double best = kNever;
   ParticleEvent ev;
 
-  // Pairs: the 27 surrounding cells (fewer at walls); periodic images from the cell offset.
-  const std::int32_t cx = cx_[i], cy = cy_[i], cz = cz_[i];
-  for (std::int32_t dz = -1; dz <= 1; ++dz) {
-    std::int32_t z = cz + dz;
-    double sz = 0.0;
-    if (pz_) {
-      if (z < 0) z += nz_, sz = -Lz_;
-      else if (z >= nz_) z -= nz_, sz = Lz_;
-    } else if (z < 0 || z >= nz_) {
-      continue;
+  // One pair candidate: j's position extrapolated to now, shifted by its periodic image.
+  auto consider = [&](std::int32_t j, const Vec3& rij, const Vec3& vij) {
+    const double tau = predict_pair(rij, vij);
+    if (tau >= best) return;
+    // Re-collision guard (physics.md §3.1) [PROPOSAL]: no immediate repeat with the last
+    // partner unless clearly approaching.
+    if (tau == 0.0 && j == last_partner_[i] && dot(rij, vij) > -eps_v_) {
+      ++stats_.recollision_guard;
+      return;
     }
-    for (std::int32_t dy = -1; dy <= 1; ++dy) {
-      std::int32_t y = cy + dy;
-      double sy = 0.0;
-      if (py_) {
-        if (y < 0) y += ny_, sy = -Ly_;
-        else if (y >= ny_) y -= ny_, sy = Ly_;
-      } else if (y < 0 || y >= ny_) {
+    best = tau;
+    ev = {EventType::pair, 0, j, ncoll_[j]};
+  };
+  const std::int32_t cx = cx_[i], cy = cy_[i], cz = cz_[i];
+  if (lists_) {
+    // Neighbour lists: every particle whose list centre is within 1 + shell of i's.
+    const std::int32_t* list = &list_[static_cast<std::size_t>(i) * cap_];
+    for (std::uint32_t k = 0, nk = list_count_[i]; k < nk; ++k) {
+      const std::int32_t j = list[k];
+      const Kinematics& kj = k_[j];
+      const double tau_j = now_ - kj.t;
+      const Vec3 rj = flight_position(kj.r, kj.v, tau_j, g_);
+      const Vec3 rij{min_image(ri.x - rj.x, px_, Lx_), min_image(ri.y - rj.y, py_, Ly_), min_image(ri.z - rj.z, pz_, Lz_)};
+      consider(j, rij, vi - flight_velocity(kj.v, tau_j, g_));
+    }
+  } else {
+    // The 27 surrounding cells (fewer at walls); periodic images from the cell offset.
+    for (std::int32_t dz = -1; dz <= 1; ++dz) {
+      std::int32_t z = cz + dz;
+      double sz = 0.0;
+      if (pz_) {
+        if (z < 0) z += nz_, sz = -Lz_;
+        else if (z >= nz_) z -= nz_, sz = Lz_;
+      } else if (z < 0 || z >= nz_) {
         continue;
       }
-      for (std::int32_t dx = -1; dx <= 1; ++dx) {
-        std::int32_t x = cx + dx;
-        double sx = 0.0;
-        if (px_) {
-          if (x < 0) x += nx_, sx = -Lx_;
-          else if (x >= nx_) x -= nx_, sx = Lx_;
-        } else if (x < 0 || x >= nx_) {
+      for (std::int32_t dy = -1; dy <= 1; ++dy) {
+        std::int32_t y = cy + dy;
+        double sy = 0.0;
+        if (py_) {
+          if (y < 0) y += ny_, sy = -Ly_;
+          else if (y >= ny_) y -= ny_, sy = Ly_;
+        } else if (y < 0 || y >= ny_) {
           continue;
         }
-        for (std::int32_t j = head_[cell_index(x, y, z)]; j >= 0; j = next_[j]) {
-          if (static_cast<std::uint32_t>(j) == i) continue;
-          const double tau_j = now_ - t_[j];
-          const Vec3 rj = flight_position(r_[j], v_[j], tau_j, g_);
-          const Vec3 rij{ri.x - rj.x - sx, ri.y - rj.y - sy, ri.z - rj.z - sz};
-          const Vec3 vij = vi - flight_velocity(v_[j], tau_j, g_);
-          const double tau = predict_pair(rij, vij);
-          if (tau >= best) continue;
-          // Re-collision guard (physics.md §3.1) [PROPOSAL]: no immediate repeat with the last
-          // partner unless clearly approaching.
-          if (tau == 0.0 && j == last_partner_[i] && dot(rij, vij) > -eps_v_) {
-            ++stats_.recollision_guard;
+        for (std::int32_t dx = -1; dx <= 1; ++dx) {
+          std::int32_t x = cx + dx;
+          double sx = 0.0;
+          if (px_) {
+            if (x < 0) x += nx_, sx = -Lx_;
+            else if (x >= nx_) x -= nx_, sx = Lx_;
+          } else if (x < 0 || x >= nx_) {
             continue;
           }
-          best = tau;
-          ev = {EventType::pair, 0, j, ncoll_[j]};
+          for (std::int32_t j = head_[cell_index(x, y, z)]; j >= 0; j = next_[j]) {
+            if (static_cast<std::uint32_t>(j) == i) continue;
+            const Kinematics& kj = k_[j];
+            const double tau_j = now_ - kj.t;
+            const Vec3 rj = flight_position(kj.r, kj.v, tau_j, g_);
+            consider(j, Vec3{ri.x - rj.x - sx, ri.y - rj.y - sy, ri.z - rj.z - sz}, vi - flight_velocity(kj.v, tau_j, g_));
+          }
         }
       }
     }
   }
 
-  // Side walls (physics.md §3.5): only from the boundary cells.
+  // Side walls (physics.md §3.5): from the boundary cells, or always with lists (four divisions).
   if (!px_) {
-    if (cx == 0) {
+    if (cx == 0 || lists_) {
       const double tau = predict_linear(ri.x - kRadius, vi.x);
       if (tau < best) best = tau, ev = {EventType::side_wall, 0, -1, 0};
     }
-    if (cx == nx_ - 1) {
+    if (cx == nx_ - 1 || lists_) {
       const double tau = predict_linear(Lx_ - kRadius - ri.x, -vi.x);
       if (tau < best) best = tau, ev = {EventType::side_wall, 1, -1, 0};
     }
   }
   if (!py_) {
-    if (cy == 0) {
+    if (cy == 0 || lists_) {
       const double tau = predict_linear(ri.y - kRadius, vi.y);
       if (tau < best) best = tau, ev = {EventType::side_wall, 2, -1, 0};
     }
-    if (cy == ny_ - 1) {
+    if (cy == ny_ - 1 || lists_) {
       const double tau = predict_linear(Ly_ - kRadius - ri.y, -vi.y);
       if (tau < best) best = tau, ev = {EventType::side_wall, 3, -1, 0};
     }
   }
 
-  // Cell crossings (physics.md §3.6): linear in x and y, with gravity in z. A face that is a wall
-  // is never crossed (the wall event comes first).
-  {
+  if (lists_) {
+    // Neighbour-list renewal: the first time the displacement d(τ) from the list centre can reach
+    // h = shell/2. Without gravity exactly: |d0 + v τ|² = h², the positive root in stable form.
+    // With gravity by steps of the bound |d(τ + s)| ≤ |d(τ)| + |v(τ)| s + g s²/2, each safe
+    // (renewing a little early is harmless, late would not be).
+    const double h = 0.5 * shell_;
+    const Vec3 d0 = ri - R_[i];
+    const double c = norm2(d0) - h * h;
+    double tau = 0.0;
+    if (c < 0.0) {
+      const double a2 = norm2(vi);
+      if (g_ == 0.0) {
+        const double b = dot(d0, vi);
+        const double D = std::sqrt(b * b - a2 * c);
+        tau = b <= 0.0 ? (a2 > 0.0 ? (D - b) / a2 : kNever) : -c / (b + D);
+      } else {
+        // Conservative advancement: from any point of the parabola the bound gives a safe step;
+        // a few steps approach the true crossing (physics.md §3.4 uses the same idea).
+        for (int it = 0; it < 4; ++it) {
+          const Vec3 d = d0 + tau * vi - Vec3{0.0, 0.0, 0.5 * g_ * tau * tau};
+          const double room = h - norm(d);
+          if (room <= 0.0) break;
+          const double vz = vi.z - g_ * tau;
+          const double speed2 = vi.x * vi.x + vi.y * vi.y + vz * vz;
+          const double step = 2.0 * room / (std::sqrt(speed2) + std::sqrt(speed2 + 2.0 * g_ * room));
+          tau += step;
+          if (step < 0.05 * tau) break;
+        }
+      }
+    }
+    if (tau < best) best = tau, ev = {EventType::neighbour_list, 0, -1, 0};
+  } else {
+    // Cell crossings (physics.md §3.6): linear in x and y, with gravity in z. A face that is a
+    // wall is never crossed (the wall event comes first).
     const double x0 = ox_ + cx * hx_, y0 = oy_ + cy * hy_, z0 = oz_ + cz * hz_;
     if (vi.x > 0.0 && (px_ || cx < nx_ - 1)) {
-      const double tau = std::fmax(0.0, (x0 + hx_ - ri.x) / vi.x);
+      const double tau = nonneg((x0 + hx_ - ri.x) / vi.x);
       if (tau < best) best = tau, ev = {EventType::cell, 1, -1, 0};
     } else if (vi.x < 0.0 && (px_ || cx > 0)) {
-      const double tau = std::fmax(0.0, (ri.x - x0) / -vi.x);
+      const double tau = nonneg((ri.x - x0) / -vi.x);
       if (tau < best) best = tau, ev = {EventType::cell, 0, -1, 0};
     }
     if (vi.y > 0.0 && (py_ || cy < ny_ - 1)) {
-      const double tau = std::fmax(0.0, (y0 + hy_ - ri.y) / vi.y);
+      const double tau = nonneg((y0 + hy_ - ri.y) / vi.y);
       if (tau < best) best = tau, ev = {EventType::cell, 3, -1, 0};
     } else if (vi.y < 0.0 && (py_ || cy > 0)) {
-      const double tau = std::fmax(0.0, (ri.y - y0) / -vi.y);
+      const double tau = nonneg((ri.y - y0) / -vi.y);
       if (tau < best) best = tau, ev = {EventType::cell, 2, -1, 0};
     }
     const ZCrossing zc = predict_z_faces(ri.z, vi.z, z0, z0 + hz_, pz_ ? 0.0 : g_, pz_ || cz > 0);
@@ -398,6 +460,7 @@ void Simulation::step() {
     case EventType::floor: process_floor(i); break;
     case EventType::side_wall: process_side_wall(i, ev.face); break;
     case EventType::cell: process_cell(i, ev.face); break;
+    case EventType::neighbour_list: process_neighbour_list(i); break;
     case EventType::invalid:
     case EventType::floor_recheck:
     case EventType::none:
@@ -408,10 +471,10 @@ void Simulation::step() {
 }
 
 void Simulation::advance_particle(std::uint32_t i) {
-  const double tau = now_ - t_[i];
-  r_[i] = flight_position(r_[i], v_[i], tau, g_);
-  v_[i] = flight_velocity(v_[i], tau, g_);
-  t_[i] = now_;
+  const double tau = now_ - k_[i].t;
+  k_[i].r = flight_position(k_[i].r, k_[i].v, tau, g_);
+  k_[i].v = flight_velocity(k_[i].v, tau, g_);
+  k_[i].t = now_;
 }
 
 void Simulation::record_contact(std::uint32_t i, const Impulse& imp) {
@@ -425,14 +488,14 @@ void Simulation::process_pair(std::uint32_t i) {
   const std::uint32_t j = static_cast<std::uint32_t>(ev_[i].partner);
   advance_particle(i);
   advance_particle(j);
-  const Vec3 rij{min_image(r_[i].x - r_[j].x, px_, Lx_), min_image(r_[i].y - r_[j].y, py_, Ly_),
-                 min_image(r_[i].z - r_[j].z, pz_, Lz_)};
+  const Vec3 rij{min_image(k_[i].r.x - k_[j].r.x, px_, Lx_), min_image(k_[i].r.y - k_[j].r.y, py_, Ly_),
+                 min_image(k_[i].r.z - k_[j].r.z, pz_, Lz_)};
   const double dist = norm(rij);
   const Vec3 n = (1.0 / dist) * rij;  // from j to i (physics.md §4.1)
   // TC model (physics.md §5): elastic if either partner collided less than t_c ago.
   const double tc = params_.collision.t_c;
   const bool elastic = now_ - t_last_[i] < tc || now_ - t_last_[j] < tc;
-  SphereVelocity si{v_[i], w_[i]}, sj{v_[j], w_[j]};
+  SphereVelocity si{k_[i].v, w_[i]}, sj{k_[j].v, w_[j]};
   const Impulse imp = collide_spheres(si, sj, n, kRadius, pair_law_, elastic, params_.collision.tc_tangential);
   if (!imp.approaching) {
     // Receding at the actual positions (round-off at a grazing contact): no impulse.
@@ -440,8 +503,8 @@ void Simulation::process_pair(std::uint32_t i) {
     predict(i);
     return;
   }
-  v_[i] = si.v, w_[i] = si.w;
-  v_[j] = sj.v, w_[j] = sj.w;
+  k_[i].v = si.v, w_[i] = si.w;
+  k_[j].v = sj.v, w_[j] = sj.w;
   record_contact(i, imp);
   record_contact(j, Impulse{});  // its dissipation is the pair's, counted once
   last_partner_[i] = static_cast<std::int32_t>(j);
@@ -461,12 +524,12 @@ void Simulation::process_floor(std::uint32_t i) {
   advance_particle(i);
   const WallState w = wall();
   const bool elastic = now_ - t_last_[i] < params_.wall_collision.t_c;
-  SphereVelocity si{v_[i], w_[i]};
+  SphereVelocity si{k_[i].v, w_[i]};
   const Impulse imp = collide_wall(si, Vec3{0.0, 0.0, 1.0}, Vec3{0.0, 0.0, w.v}, kRadius, wall_law_, elastic,
                                    params_.wall_collision.tc_tangential);
-  stats_.max_overlap = std::max(stats_.max_overlap, w.z + kRadius - r_[i].z);
+  stats_.max_overlap = std::max(stats_.max_overlap, w.z + kRadius - k_[i].r.z);
   if (imp.approaching) {
-    v_[i] = si.v, w_[i] = si.w;
+    k_[i].v = si.v, w_[i] = si.w;
     stats_.energy.wall_work += w.v * imp.dp.z;  // physics.md §4.5: lab-frame work of the moving wall
     ++stats_.floor_collisions;
     if (elastic) ++stats_.tc_elastic;
@@ -475,11 +538,11 @@ void Simulation::process_floor(std::uint32_t i) {
   // u_min = |f2| t_c/4, f2 = −g − a_w, so the next contact falls inside the TC window.
   if (params_.engine.resting_guard) {
     const double u_min = std::fabs(-g_ - w.a) * params_.wall_collision.t_c * 0.25;
-    const double u = v_[i].z - w.v;
+    const double u = k_[i].v.z - w.v;
     if (u < u_min) {
       const double vz_new = w.v + u_min;
-      stats_.energy.guard_work += 0.5 * (vz_new * vz_new - v_[i].z * v_[i].z);
-      v_[i].z = vz_new;
+      stats_.energy.guard_work += 0.5 * (vz_new * vz_new - k_[i].v.z * k_[i].v.z);
+      k_[i].v.z = vz_new;
       ++stats_.resting_guard;
     }
   }
@@ -495,14 +558,14 @@ void Simulation::process_side_wall(std::uint32_t i, std::uint8_t face) {
   const double sign = (face & 1) ? -1.0 : 1.0;
   const Vec3 n = face < 2 ? Vec3{sign, 0.0, 0.0} : Vec3{0.0, sign, 0.0};
   const bool elastic = now_ - t_last_[i] < params_.wall_collision.t_c;
-  SphereVelocity si{v_[i], w_[i]};
+  SphereVelocity si{k_[i].v, w_[i]};
   const Impulse imp = collide_wall(si, n, Vec3{0.0, 0.0, w.v}, kRadius, wall_law_, elastic,
                                    params_.wall_collision.tc_tangential);
-  const double gap = face == 0 ? r_[i].x - kRadius : face == 1 ? Lx_ - kRadius - r_[i].x
-                   : face == 2 ? r_[i].y - kRadius : Ly_ - kRadius - r_[i].y;
+  const double gap = face == 0 ? k_[i].r.x - kRadius : face == 1 ? Lx_ - kRadius - k_[i].r.x
+                   : face == 2 ? k_[i].r.y - kRadius : Ly_ - kRadius - k_[i].r.y;
   stats_.max_overlap = std::max(stats_.max_overlap, -gap);
   if (imp.approaching) {
-    v_[i] = si.v, w_[i] = si.w;
+    k_[i].v = si.v, w_[i] = si.w;
     stats_.energy.wall_work += w.v * imp.dp.z;
     ++stats_.side_wall_collisions;
     if (elastic) ++stats_.tc_elastic;
@@ -518,20 +581,111 @@ void Simulation::process_cell(std::uint32_t i, std::uint8_t face) {
   advance_particle(i);
   cell_remove(i);
   switch (face) {
-    case 0: if (--cx_[i] < 0) cx_[i] += nx_, r_[i].x += Lx_; break;
-    case 1: if (++cx_[i] >= nx_) cx_[i] -= nx_, r_[i].x -= Lx_; break;
-    case 2: if (--cy_[i] < 0) cy_[i] += ny_, r_[i].y += Ly_; break;
-    case 3: if (++cy_[i] >= ny_) cy_[i] -= ny_, r_[i].y -= Ly_; break;
-    case 4: if (--cz_[i] < 0) cz_[i] += nz_, r_[i].z += Lz_; break;
+    case 0: if (--cx_[i] < 0) cx_[i] += nx_, k_[i].r.x += Lx_; break;
+    case 1: if (++cx_[i] >= nx_) cx_[i] -= nx_, k_[i].r.x -= Lx_; break;
+    case 2: if (--cy_[i] < 0) cy_[i] += ny_, k_[i].r.y += Ly_; break;
+    case 3: if (++cy_[i] >= ny_) cy_[i] -= ny_, k_[i].r.y -= Ly_; break;
+    case 4: if (--cz_[i] < 0) cz_[i] += nz_, k_[i].r.z += Lz_; break;
     case 5:
       if (++cz_[i] >= nz_) {
-        if (pz_) cz_[i] -= nz_, r_[i].z -= Lz_;
+        if (pz_) cz_[i] -= nz_, k_[i].r.z -= Lz_;
         else grow_layers(cz_[i] + 1);
       }
       break;
     default: break;
   }
   cell_insert(i);
+  predict(i);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Neighbour lists (engine.neighbours = "lists") [PROPOSAL; Verlet lists as in Smallenburg's
+// EDMD]: j is in i's list, and i in j's, exactly when their list centres are closer than
+// 1 + shell. A particle renews its list when it may have moved shell/2 from its centre, so two
+// particles that touch are always in each other's lists. Cells index the list centres, which
+// move only at renewals: no cell-crossing events.
+// ---------------------------------------------------------------------------------------------
+void Simulation::list_add(std::uint32_t i, std::uint32_t j) {
+  if (list_count_[i] == cap_) grow_list_capacity();
+  list_[static_cast<std::size_t>(i) * cap_ + list_count_[i]++] = static_cast<std::int32_t>(j);
+}
+
+void Simulation::list_remove(std::uint32_t i, std::uint32_t j) {
+  std::int32_t* list = &list_[static_cast<std::size_t>(i) * cap_];
+  const std::uint32_t n = list_count_[i];
+  for (std::uint32_t k = 0; k < n; ++k)
+    if (list[k] == static_cast<std::int32_t>(j)) {
+      list[k] = list[n - 1];
+      --list_count_[i];
+      return;
+    }
+}
+
+void Simulation::grow_list_capacity() {
+  // Rare (a dense pocket beyond the capacity): double it and re-lay the lists.
+  const std::uint32_t cap = 2 * cap_;
+  std::vector<std::int32_t> grown(k_.size() * cap, -1);
+  for (std::size_t i = 0; i < k_.size(); ++i)
+    std::copy_n(&list_[i * cap_], list_count_[i], &grown[i * cap]);
+  list_.swap(grown);
+  cap_ = cap;
+}
+
+void Simulation::build_list(std::uint32_t i) {
+  // Adds every j in the 27 cells around i's centre whose centre is within 1 + shell; j > i only
+  // during the initial build (list_count_ of i is then still partial), all j at renewals.
+  const Vec3 Ri = R_[i];
+  for (std::int32_t dz = -1; dz <= 1; ++dz) {
+    std::int32_t z = cz_[i] + dz;
+    if (pz_) z = (z + nz_) % nz_;
+    else if (z < 0 || z >= nz_) continue;
+    for (std::int32_t dy = -1; dy <= 1; ++dy) {
+      std::int32_t y = cy_[i] + dy;
+      if (py_) y = (y + ny_) % ny_;
+      else if (y < 0 || y >= ny_) continue;
+      for (std::int32_t dx = -1; dx <= 1; ++dx) {
+        std::int32_t x = cx_[i] + dx;
+        if (px_) x = (x + nx_) % nx_;
+        else if (x < 0 || x >= nx_) continue;
+        for (std::int32_t j = head_[cell_index(x, y, z)]; j >= 0; j = next_[j]) {
+          if (static_cast<std::uint32_t>(j) == i || (initial_build_ && static_cast<std::uint32_t>(j) < i)) continue;
+          const Vec3 d{min_image(Ri.x - R_[j].x, px_, Lx_), min_image(Ri.y - R_[j].y, py_, Ly_),
+                       min_image(Ri.z - R_[j].z, pz_, Lz_)};
+          if (norm2(d) < list_radius2_) {
+            list_add(i, static_cast<std::uint32_t>(j));
+            list_add(static_cast<std::uint32_t>(j), i);
+          }
+        }
+      }
+    }
+  }
+}
+
+void Simulation::process_neighbour_list(std::uint32_t i) {
+  advance_particle(i);
+  Vec3& r = k_[i].r;
+  // Periodic sides: bring the position back into the box (an exact shift by L).
+  if (px_) r.x -= r.x >= Lx_ ? Lx_ : r.x < 0.0 ? -Lx_ : 0.0;
+  if (py_) r.y -= r.y >= Ly_ ? Ly_ : r.y < 0.0 ? -Ly_ : 0.0;
+  if (pz_) r.z -= r.z >= Lz_ ? Lz_ : r.z < 0.0 ? -Lz_ : 0.0;
+  for (std::uint32_t k = 0, n = list_count_[i]; k < n; ++k)
+    list_remove(static_cast<std::uint32_t>(list_[static_cast<std::size_t>(i) * cap_ + k]), i);
+  list_count_[i] = 0;
+  cell_remove(i);
+  R_[i] = r;
+  auto locate = [](double x, double o, double h, std::int32_t nc) {
+    return static_cast<std::int32_t>(std::clamp(std::floor((x - o) / h), 0.0, static_cast<double>(nc - 1)));
+  };
+  cx_[i] = locate(r.x, ox_, hx_, nx_);
+  cy_[i] = locate(r.y, oy_, hy_, ny_);
+  if (pz_) {
+    cz_[i] = locate(r.z, oz_, hz_, nz_);
+  } else {
+    cz_[i] = static_cast<std::int32_t>(std::max(0.0, std::floor((r.z - oz_) / hz_)));
+    grow_layers(cz_[i] + 1);
+  }
+  cell_insert(i);
+  build_list(i);
   predict(i);
 }
 
@@ -545,8 +699,9 @@ void Simulation::process_segment() {
       for (std::int32_t x = 0; x < nx_; ++x)
         for (std::int32_t j = head_[cell_index(x, y, z)]; j >= 0; j = next_[j]) {
           const auto i = static_cast<std::uint32_t>(j);
-          const double tau_i = now_ - t_[i];
-          const double tau = predict_floor(i, flight_position(r_[i], v_[i], tau_i, g_), flight_velocity(v_[i], tau_i, g_), kNever);
+          if (!floor_candidate(i)) continue;
+          const double tau_i = now_ - k_[i].t;
+          const double tau = predict_floor(i, flight_position(k_[i].r, k_[i].v, tau_i, g_), flight_velocity(k_[i].v, tau_i, g_), kNever);
           if (now_ + tau < calendar_.time(i + kGlobalSlots)) {
             ev_[i] = {EventType::floor, 0, -1, 0};
             calendar_.set(i + kGlobalSlots, now_ + tau);

@@ -25,12 +25,15 @@ class Calendar {
     for (std::uint32_t node = leaves_ - 1; node >= 1; --node) tree_[node] = winner(child(2 * node), child(2 * node + 1));
   }
 
-  /// Sets the time of `slot` and restores the tree.
+  /// Sets the time of `slot` and restores the tree. The replay stops as soon as a node keeps a
+  /// winner other than `slot`: nothing above it can change.
   void set(std::uint32_t slot, double t) {
     time_[slot] = t;
     std::uint32_t node = (leaves_ + slot) >> 1;
     while (node >= 1) {
-      tree_[node] = winner(child(2 * node), child(2 * node + 1));
+      const std::uint32_t w = winner(child(2 * node), child(2 * node + 1));
+      if (w == tree_[node] && w != slot) break;
+      tree_[node] = w;
       node >>= 1;
     }
   }

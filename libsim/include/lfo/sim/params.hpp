@@ -21,6 +21,8 @@ enum class DriveShape { biparabolic, sine, none };
 /// Treatment of the tangential part of a TC-elastic collision (physics.md §5) [PROPOSAL].
 enum class TcTangential { smooth, rough_elastic, keep };
 enum class InitKind { lattice };
+/// Neighbour search of the engine (physics.md §9.2) [PROPOSAL: lists are this project's choice].
+enum class NeighbourSearch { lists, cells };
 /// Which of omega, strength (S), gamma (Γ) set the drive frequency in the config.
 enum class FrequencyKey { omega, strength, gamma };
 /// Whether the run length was given in drive periods or in t_g.
@@ -111,6 +113,11 @@ struct OutputParams {
 struct EngineParams {
   bool resting_guard = true;   ///< physics.md §3.3 resting-contact guard
   double cell_size = 1.0;      ///< minimum cell side [d], ≥ 1
+  /// lists: Verlet-style neighbour lists of radius 1 + shell around each particle's list centre,
+  /// renewed when it has moved shell/2 (no cell-crossing events); cells: the 27 surrounding
+  /// cells with cell-crossing events (physics.md §3.6, §9.2).
+  NeighbourSearch neighbours = NeighbourSearch::lists;
+  double neighbour_shell = 0.5;  ///< shell δ of the neighbour lists [d] (tuned in bench/bench_engine)
 
   bool operator==(const EngineParams&) const = default;
 };
@@ -165,5 +172,6 @@ std::string_view to_string(ZBoundary b);
 std::string_view to_string(DriveShape s);
 std::string_view to_string(TcTangential t);
 std::string_view to_string(InitKind k);
+std::string_view to_string(NeighbourSearch n);
 
 }  // namespace lfo::sim

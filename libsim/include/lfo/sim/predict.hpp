@@ -13,6 +13,9 @@ namespace lfo::sim {
 
 inline constexpr double kNever = std::numeric_limits<double>::infinity();
 
+/// max(0, x) without a libm call (NaN → 0, as std::fmax(0, NaN)).
+inline double nonneg(double x) { return x > 0.0 ? x : 0.0; }
+
 /// First τ ≥ 0 at which the signed gap f(τ) = f0 + f1 τ + (f2/2) τ² becomes negative while
 /// f' < 0 (physics.md §3.1; Bannerman, Strobl, Formella & Pöschel, arXiv:1211.6718). An
 /// overlapped, approaching state gives τ = 0; overlapped and receding gives no event; right after
@@ -20,17 +23,17 @@ inline constexpr double kNever = std::numeric_limits<double>::infinity();
 inline double next_event_quadratic(double f0, double f1, double f2) {
   if (f2 == 0.0) {
     if (f1 >= 0.0) return kNever;
-    return std::fmax(0.0, -f0 / f1);
+    return nonneg(-f0 / f1);
   }
   const double D = f1 * f1 - 2.0 * f2 * f0;
   if (f2 > 0.0) {
     if (f1 >= 0.0 || D <= 0.0) return kNever;
-    return std::fmax(0.0, 2.0 * f0 / (-f1 + std::sqrt(D)));
+    return nonneg(2.0 * f0 / (-f1 + std::sqrt(D)));
   }
   // f2 < 0: the gap is concave and eventually closes.
-  if (D <= 0.0) return std::fmax(0.0, -f1 / f2);
-  if (f1 > 0.0) return std::fmax(0.0, (-f1 - std::sqrt(D)) / f2);
-  return std::fmax(0.0, 2.0 * f0 / (-f1 + std::sqrt(D)));
+  if (D <= 0.0) return nonneg(-f1 / f2);
+  if (f1 > 0.0) return nonneg((-f1 - std::sqrt(D)) / f2);
+  return nonneg(2.0 * f0 / (-f1 + std::sqrt(D)));
 }
 
 /// Sphere–sphere contact at distance σ (physics.md §3.2): gravity cancels in the relative motion
@@ -43,7 +46,7 @@ inline double predict_pair(const Vec3& r_ij, const Vec3& v_ij, double sigma2 = 1
   const double c = norm2(r_ij) - sigma2;
   const double disc = b * b - v2 * c;
   if (disc <= 0.0) return kNever;  // a miss (round-off may make a grazing disc < 0: also a miss)
-  return std::fmax(0.0, c / (-b + std::sqrt(disc)));
+  return nonneg(c / (-b + std::sqrt(disc)));
 }
 
 /// Plane crossing of a coordinate moving linearly (physics.md §3.5): the gap f0 = distance to the
@@ -68,7 +71,7 @@ inline ZCrossing predict_z_faces(double z, double v, double z_low, double z_high
     return out;
   }
   if (!has_lower) return out;
-  const double dl = std::fmax(0.0, z - z_low);
+  const double dl = nonneg(z - z_low);
   if (g == 0.0) {
     if (v < 0.0) out = {dl / -v, false};
     return out;

@@ -33,7 +33,8 @@ enum class EventType : std::uint8_t {
   pair,           ///< sphere–sphere collision
   floor,          ///< sphere–floor collision
   side_wall,      ///< sphere–side-wall collision
-  cell,           ///< cell crossing
+  cell,           ///< cell crossing (engine.neighbours = "cells")
+  neighbour_list, ///< a particle moved shell/2 from its list centre: renew its list (engine.neighbours = "lists")
   floor_recheck,  ///< sine floor: no root before the search horizon; search again
   segment,        ///< global: start of a bi-parabolic half-period segment
   sample,         ///< global: a sample time
@@ -93,7 +94,7 @@ class Simulation {
   void run() { advance_to(params_.derived.t_end); }
 
   double time() const { return now_; }
-  std::size_t size() const { return r_.size(); }
+  std::size_t size() const { return k_.size(); }
   const Params& params() const { return params_; }
   const Drive& drive() const { return drive_; }
   const Statistics& statistics() const { return stats_; }
@@ -132,6 +133,11 @@ class Simulation {
   void process_floor(std::uint32_t i);
   void process_side_wall(std::uint32_t i, std::uint8_t face);
   void process_cell(std::uint32_t i, std::uint8_t face);
+  void process_neighbour_list(std::uint32_t i);
+  void build_list(std::uint32_t i);
+  void list_add(std::uint32_t i, std::uint32_t j);
+  void list_remove(std::uint32_t i, std::uint32_t j);
+  void grow_list_capacity();
   void process_segment();
   void process_sample();
   void record_contact(std::uint32_t i, const Impulse& imp);
@@ -144,7 +150,9 @@ class Simulation {
   void cell_insert(std::uint32_t i);
   void cell_remove(std::uint32_t i);
   void grow_layers(std::int32_t nz);
-  bool floor_candidate(std::uint32_t i) const { return has_floor_ && cz_[i] <= floor_rows_; }
+  bool floor_candidate(std::uint32_t i) const {
+    return has_floor_ && (lists_ ? R_[i].z <= floor_reach_ : cz_[i] <= floor_rows_);
+  }
 
   Params params_;
   Drive drive_;
@@ -154,15 +162,33 @@ class Simulation {
   double eps_v_ = 1e-12;
   bool has_floor_ = true;
 
-  // Particle state (structure of arrays), valid at each particle's own time t_[i].
-  std::vector<Vec3> r_, v_, w_;
-  std::vector<double> t_;       ///< local time of the stored state
+  /// The hot part of a particle's state, one cache line: position and velocity at local time t.
+  struct alignas(64) Kinematics {
+    Vec3 r;
+    double t = 0.0;
+    Vec3 v;
+  };
+
+  // Particle state (structure of arrays), valid at each particle's own time k_[i].t.
+  std::vector<Kinematics> k_;
+  std::vector<Vec3> w_;
   std::vector<double> t_last_;  ///< TC clock: time of the last collision
   std::vector<std::uint64_t> ncoll_;
   std::vector<std::int32_t> last_partner_;  ///< particle id, or kFloorPartner / kWallPartner − face
   std::vector<ParticleEvent> ev_;
 
-  // Cells.
+  // Neighbour lists (engine.neighbours = "lists"): centres R, flat lists of capacity cap_.
+  bool lists_ = true;
+  double shell_ = 0.3;
+  double list_radius2_ = 1.69;  ///< (1 + shell)²
+  double floor_reach_ = 0.0;    ///< list centres at or below this height may reach the floor
+  std::vector<Vec3> R_;
+  std::vector<std::uint32_t> list_count_;
+  std::vector<std::int32_t> list_;
+  std::uint32_t cap_ = 32;
+  bool initial_build_ = false;
+
+  // Cells (indexed by list centres in "lists" mode, by current positions in "cells" mode).
   std::int32_t nx_ = 1, ny_ = 1, nz_ = 1;
   double hx_ = 1, hy_ = 1, hz_ = 1, ox_ = 0, oy_ = 0, oz_ = 0;
   bool px_ = false, py_ = false, pz_ = false;
