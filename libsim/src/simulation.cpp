@@ -79,6 +79,8 @@ void Simulation::init(const ParticleStates& state, double t0) {
   ncoll_.assign(n, 0);
   last_partner_.assign(n, -1);
   ev_.assign(n, ParticleEvent{});
+  ev2_.assign(n, ParticleEvent{});
+  t2_.assign(n, std::numeric_limits<double>::quiet_NaN());
   now_ = t0;
   segment_ = drive_.moving() ? drive_.segment_index(t0) : 0;
   cell_setup();
@@ -243,21 +245,30 @@ void Simulation::predict(std::uint32_t i) {
   const double tau_i = now_ - k_[i].t;
   const Vec3 ri = flight_position(k_[i].r, k_[i].v, tau_i, g_);
   const Vec3 vi = flight_velocity(k_[i].v, tau_i, g_);
-  double best = kNever;
-  ParticleEvent ev;
+  double best = kNever, second = kNever;
+  ParticleEvent ev, ev2;
+  // Keeps the earliest and the second-earliest candidate (every candidate is offered, so the
+  // second is the true runner-up: see repredict_invalid).
+  auto offer = [&](double tau, const ParticleEvent& e) {
+    if (tau < best) {
+      second = best, ev2 = ev;
+      best = tau, ev = e;
+    } else if (tau < second) {
+      second = tau, ev2 = e;
+    }
+  };
 
   // One pair candidate: j's position extrapolated to now, shifted by its periodic image.
   auto consider = [&](std::int32_t j, const Vec3& rij, const Vec3& vij) {
     const double tau = predict_pair(rij, vij);
-    if (tau >= best) return;
+    if (tau >= second) return;
     // Re-collision guard (physics.md §3.1) [PROPOSAL]: no immediate repeat with the last
     // partner unless clearly approaching.
     if (tau == 0.0 && j == last_partner_[i] && dot(rij, vij) > -eps_v_) {
       ++stats_.recollision_guard;
       return;
     }
-    best = tau;
-    ev = {EventType::pair, 0, j, ncoll_[j]};
+    offer(tau, {EventType::pair, 0, j, ncoll_[j]});
   };
   const std::int32_t cx = cx_[i], cy = cy_[i], cz = cz_[i];
   if (lists_) {
@@ -316,21 +327,21 @@ void Simulation::predict(std::uint32_t i) {
   if (!px_) {
     if (cx == 0 || lists_) {
       const double tau = predict_linear(ri.x - kRadius, vi.x);
-      if (tau < best) best = tau, ev = {EventType::side_wall, 0, -1, 0};
+      offer(tau, {EventType::side_wall, 0, -1, 0});
     }
     if (cx == nx_ - 1 || lists_) {
       const double tau = predict_linear(Lx_ - kRadius - ri.x, -vi.x);
-      if (tau < best) best = tau, ev = {EventType::side_wall, 1, -1, 0};
+      offer(tau, {EventType::side_wall, 1, -1, 0});
     }
   }
   if (!py_) {
     if (cy == 0 || lists_) {
       const double tau = predict_linear(ri.y - kRadius, vi.y);
-      if (tau < best) best = tau, ev = {EventType::side_wall, 2, -1, 0};
+      offer(tau, {EventType::side_wall, 2, -1, 0});
     }
     if (cy == ny_ - 1 || lists_) {
       const double tau = predict_linear(Ly_ - kRadius - ri.y, -vi.y);
-      if (tau < best) best = tau, ev = {EventType::side_wall, 3, -1, 0};
+      offer(tau, {EventType::side_wall, 3, -1, 0});
     }
   }
 
@@ -364,41 +375,83 @@ void Simulation::predict(std::uint32_t i) {
         }
       }
     }
-    if (tau < best) best = tau, ev = {EventType::neighbour_list, 0, -1, 0};
+    offer(tau, {EventType::neighbour_list, 0, -1, 0});
   } else {
     // Cell crossings (physics.md §3.6): linear in x and y, with gravity in z. A face that is a
     // wall is never crossed (the wall event comes first).
     const double x0 = ox_ + cx * hx_, y0 = oy_ + cy * hy_, z0 = oz_ + cz * hz_;
     if (vi.x > 0.0 && (px_ || cx < nx_ - 1)) {
       const double tau = nonneg((x0 + hx_ - ri.x) / vi.x);
-      if (tau < best) best = tau, ev = {EventType::cell, 1, -1, 0};
+      offer(tau, {EventType::cell, 1, -1, 0});
     } else if (vi.x < 0.0 && (px_ || cx > 0)) {
       const double tau = nonneg((ri.x - x0) / -vi.x);
-      if (tau < best) best = tau, ev = {EventType::cell, 0, -1, 0};
+      offer(tau, {EventType::cell, 0, -1, 0});
     }
     if (vi.y > 0.0 && (py_ || cy < ny_ - 1)) {
       const double tau = nonneg((y0 + hy_ - ri.y) / vi.y);
-      if (tau < best) best = tau, ev = {EventType::cell, 3, -1, 0};
+      offer(tau, {EventType::cell, 3, -1, 0});
     } else if (vi.y < 0.0 && (py_ || cy > 0)) {
       const double tau = nonneg((ri.y - y0) / -vi.y);
-      if (tau < best) best = tau, ev = {EventType::cell, 2, -1, 0};
+      offer(tau, {EventType::cell, 2, -1, 0});
     }
     const ZCrossing zc = predict_z_faces(ri.z, vi.z, z0, z0 + hz_, pz_ ? 0.0 : g_, pz_ || cz > 0);
-    if (zc.tau < best) best = zc.tau, ev = {EventType::cell, static_cast<std::uint8_t>(zc.up ? 5 : 4), -1, 0};
+    offer(zc.tau, {EventType::cell, static_cast<std::uint8_t>(zc.up ? 5 : 4), -1, 0});
   }
 
   // Floor (physics.md §3.3, §3.4), only for particles in rows that can reach it.
   if (floor_candidate(i)) {
-    const double tau = predict_floor(i, ri, vi, best);
-    if (tau < best) best = tau, ev = {EventType::floor, 0, -1, 0};
-    else if (drive_.shape() == DriveShape::sine && tau == kNever && best > drive_.period()) {
-      // The sine search stopped at its one-period horizon: search again from there.
-      best = drive_.period(), ev = {EventType::floor_recheck, 0, -1, 0};
+    const double horizon = std::min(second, drive_.period());
+    const double tau = predict_floor(i, ri, vi, horizon);
+    if (tau != kNever) {
+      offer(tau, {EventType::floor, 0, -1, 0});
+    } else if (drive_.shape() == DriveShape::sine) {
+      // The sine search stopped at its horizon without a root: search again from there (a
+      // recheck stands in for the unknown later root, so `second` stays a true lower bound).
+      offer(horizon, {EventType::floor_recheck, 0, -1, 0});
     }
   }
 
   ev_[i] = ev;
+  ev2_[i] = ev2;
+  t2_[i] = now_ + second;
   calendar_.set(i + kGlobalSlots, now_ + best);
+}
+
+void Simulation::repredict_invalid(std::uint32_t i) {
+  // i's pair event with j is stale because j collided since. Every other candidate of i is
+  // unchanged or, if its partner changed too, was re-offered by that partner's own prediction,
+  // so i's next event is the earlier of its runner-up and the re-predicted pair (i, j) —
+  // provided the runner-up is known and still valid (lists mode only: cells need the image
+  // from the cell offset, physics.md §9.2).
+  const ParticleEvent second = ev2_[i];
+  const double t2 = t2_[i];
+  const bool known = lists_ && !std::isnan(t2) &&
+                     (second.type != EventType::pair || ncoll_[second.partner] == second.partner_ncoll);
+  if (!known) {
+    predict(i);
+    return;
+  }
+  const auto j = static_cast<std::uint32_t>(ev_[i].partner);
+  const Kinematics &ki = k_[i], &kj = k_[j];
+  const double tau_i = now_ - ki.t, tau_j = now_ - kj.t;
+  const Vec3 ri = flight_position(ki.r, ki.v, tau_i, g_), rj = flight_position(kj.r, kj.v, tau_j, g_);
+  const Vec3 rij{min_image(ri.x - rj.x, px_, Lx_), min_image(ri.y - rj.y, py_, Ly_), min_image(ri.z - rj.z, pz_, Lz_)};
+  const Vec3 vij = flight_velocity(ki.v, tau_i, g_) - flight_velocity(kj.v, tau_j, g_);
+  double tau = predict_pair(rij, vij);
+  if (tau == 0.0 && static_cast<std::int32_t>(j) == last_partner_[i] && dot(rij, vij) > -eps_v_) {
+    ++stats_.recollision_guard;
+    tau = kNever;
+  }
+  if (now_ + tau < t2) {
+    // The pair stays first; the runner-up is unchanged.
+    ev_[i] = {EventType::pair, 0, static_cast<std::int32_t>(j), ncoll_[j]};
+    calendar_.set(i + kGlobalSlots, now_ + tau);
+  } else {
+    // The runner-up moves up; the new runner-up is unknown (the next invalidation re-predicts).
+    ev_[i] = second;
+    t2_[i] = std::numeric_limits<double>::quiet_NaN();
+    calendar_.set(i + kGlobalSlots, t2);
+  }
 }
 
 double Simulation::predict_floor(std::uint32_t, const Vec3& ri, const Vec3& vi, double horizon) {
@@ -461,7 +514,7 @@ void Simulation::step() {
     case EventType::side_wall: process_side_wall(i, ev.face); break;
     case EventType::cell: process_cell(i, ev.face); break;
     case EventType::neighbour_list: process_neighbour_list(i); break;
-    case EventType::invalid:
+    case EventType::invalid: repredict_invalid(i); break;
     case EventType::floor_recheck:
     case EventType::none:
       predict(i);
@@ -702,9 +755,13 @@ void Simulation::process_segment() {
           if (!floor_candidate(i)) continue;
           const double tau_i = now_ - k_[i].t;
           const double tau = predict_floor(i, flight_position(k_[i].r, k_[i].v, tau_i, g_), flight_velocity(k_[i].v, tau_i, g_), kNever);
-          if (now_ + tau < calendar_.time(i + kGlobalSlots)) {
+          const double t_floor = now_ + tau, t_best = calendar_.time(i + kGlobalSlots);
+          if (t_floor < t_best) {
+            ev2_[i] = ev_[i], t2_[i] = t_best;
             ev_[i] = {EventType::floor, 0, -1, 0};
-            calendar_.set(i + kGlobalSlots, now_ + tau);
+            calendar_.set(i + kGlobalSlots, t_floor);
+          } else if (t_floor < t2_[i]) {
+            ev2_[i] = {EventType::floor, 0, -1, 0}, t2_[i] = t_floor;
           }
         }
 }

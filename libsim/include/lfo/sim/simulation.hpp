@@ -127,6 +127,7 @@ class Simulation {
   void init(const ParticleStates& state, double t0);
   void step();
   void predict(std::uint32_t i);
+  void repredict_invalid(std::uint32_t i);
   double predict_floor(std::uint32_t i, const Vec3& ri, const Vec3& vi, double horizon);
   void advance_particle(std::uint32_t i);
   void process_pair(std::uint32_t i);
@@ -176,6 +177,10 @@ class Simulation {
   std::vector<std::uint64_t> ncoll_;
   std::vector<std::int32_t> last_partner_;  ///< particle id, or kFloorPartner / kWallPartner − face
   std::vector<ParticleEvent> ev_;
+  /// Second-earliest candidate of each particle and its time (lists mode): an invalidated pair
+  /// event then needs only that one pair re-predicted, not the whole neighbourhood. NaN: unknown.
+  std::vector<ParticleEvent> ev2_;
+  std::vector<double> t2_;
 
   // Neighbour lists (engine.neighbours = "lists"): centres R, flat lists of capacity cap_.
   bool lists_ = true;
