@@ -40,3 +40,8 @@ set_tests_properties(install.find_package PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE
 lfo_add_test(test_sim_predict SOURCES sim/test_predict.cpp LIBS lfo::sim)
 lfo_add_test(test_sim_collide SOURCES sim/test_collide.cpp LIBS lfo::sim)
 lfo_add_test(test_sim_engine SOURCES sim/test_engine.cpp LIBS lfo::sim)
+
+# Long physics validations (validation.md T4–T11): ctest -L validation; docs/validation.md.
+lfo_add_test(test_validation_bulk SOURCES validation/test_bulk.cpp LIBS lfo::sim LABELS validation)
+lfo_add_test(test_validation_ball SOURCES validation/test_ball.cpp LIBS lfo::sim LABELS validation)
+lfo_add_test(test_validation_barometric SOURCES validation/test_barometric.cpp LIBS lfo::sim LABELS validation)
