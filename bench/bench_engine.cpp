@@ -38,14 +38,17 @@ void BM_ElasticHardSpheres(benchmark::State& state) {
   if (state.range(1) > 0) p.engine.neighbour_shell = 0.01 * static_cast<double>(state.range(1));
   if (state.range(1) < 0) p.engine.neighbours = NeighbourSearch::cells;
   Simulation sim(p);
-  // Equilibrate: ~20 collisions per particle melt the lattice.
-  while (sim.statistics().pair_collisions < static_cast<std::uint64_t>(20 * n)) sim.advance_to(sim.time() + 0.05);
+  // Equilibrate: ~20 collisions per particle melt the lattice (5 for N > 32000, to keep the
+  // scaling runs short; the lattice melts within a few).
+  const std::int64_t per = n > 32000 ? 5 : 20;
+  while (sim.statistics().pair_collisions < static_cast<std::uint64_t>(per * n)) sim.advance_to(sim.time() + 0.05);
   const std::uint64_t c0 = sim.statistics().pair_collisions, e0 = sim.statistics().events;
   for (auto _ : state) sim.advance_to(sim.time() + 0.02);  // ≈ 0.6 collisions per particle
   const double coll = static_cast<double>(sim.statistics().pair_collisions - c0);
   state.counters["collisions_per_s"] = benchmark::Counter(coll, benchmark::Counter::kIsRate);
   state.counters["events_per_s"] =
       benchmark::Counter(static_cast<double>(sim.statistics().events - e0), benchmark::Counter::kIsRate);
+  state.counters["bytes_per_particle"] = static_cast<double>(sim.memory_bytes()) / static_cast<double>(n);
 }
 // Args: N, neighbour-list shell in 0.01 d (0: default; -1: cells).
 BENCHMARK(BM_ElasticHardSpheres)->Args({4000, 0})->Args({32000, 0})->Unit(benchmark::kMillisecond)->MinTime(3.0);

@@ -33,7 +33,8 @@ constexpr std::string_view kKeys[] = {
     "run.periods", "run.transient_periods", "run.duration", "run.transient",
     "run.sample_interval", "run.checkpoint_interval",
     "output.profile_bin", "output.snapshot_interval", "output.fields",
-    "engine.resting_guard", "engine.cell_size", "engine.neighbours", "engine.neighbour_shell"};
+    "engine.resting_guard", "engine.cell_size", "engine.neighbours", "engine.neighbour_shell",
+    "engine.check_invariants"};
 
 std::span<const std::string_view> keys() { return kKeys; }
 
@@ -385,6 +386,7 @@ Params parse_config(std::string_view toml_text, std::span<const std::string> ove
   p.engine.cell_size = r.number("engine.cell_size", 1.0, 1.0, kInf, false, true);
   p.engine.neighbours = r.choice("engine.neighbours", NeighbourSearch::lists, kNeighbours);
   p.engine.neighbour_shell = r.number("engine.neighbour_shell", 0.5, 0.0, 2.0, true, false);
+  p.engine.check_invariants = r.boolean("engine.check_invariants", EngineParams{}.check_invariants);
 
   try {
     resolve(p);  // converts periods to t_g and checks the cross-key constraints
@@ -455,6 +457,7 @@ void visit_config(const Params& p, const ConfigVisitor& f) {
   f("engine", "cell_size", p.engine.cell_size);
   f("engine", "neighbours", str(p.engine.neighbours));
   f("engine", "neighbour_shell", p.engine.neighbour_shell);
+  f("engine", "check_invariants", p.engine.check_invariants);
 }
 
 std::string to_toml(const Params& p) {

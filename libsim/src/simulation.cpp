@@ -80,6 +80,9 @@ void Simulation::init(const ParticleStates& state, double t0) {
   last_partner_.assign(n, -1);
   ev_.assign(n, ParticleEvent{});
   ev2_.assign(n, ParticleEvent{});
+  id_.resize(n);
+  slot_of_.resize(n);
+  for (std::uint32_t i = 0; i < n; ++i) id_[i] = slot_of_[i] = i;
   t2_.assign(n, std::numeric_limits<double>::quiet_NaN());
   now_ = t0;
   segment_ = drive_.moving() ? drive_.segment_index(t0) : 0;
@@ -95,7 +98,63 @@ void Simulation::init(const ParticleStates& state, double t0) {
     ++sample_k_;
   if (sample_k_ < p.derived.samples)
     calendar_.set(kSampleSlot, t_first + static_cast<double>(sample_k_) * p.derived.sample_interval);
+  reorder();  // start with neighbours in space next to each other in memory
   for (std::uint32_t i = 0; i < n; ++i) predict(i);
+}
+
+void Simulation::reorder() {
+  // Renumber the particles in cell order, so that the particles a prediction reads are close in
+  // memory (the engine's cost per event then stays flat in N). Everything that holds an index is
+  // permuted or remapped; the calendar keeps every slot's time. Deterministic: the same run
+  // renumbers at the same collisions in the same way.
+  const auto n = static_cast<std::uint32_t>(k_.size());
+  std::vector<std::uint32_t> order;
+  order.reserve(n);
+  for (std::size_t c = 0; c < head_.size(); ++c)
+    for (std::int32_t j = head_[c]; j >= 0; j = next_[j]) order.push_back(static_cast<std::uint32_t>(j));
+  std::vector<std::int32_t> newidx(n);
+  for (std::uint32_t k = 0; k < n; ++k) newidx[order[k]] = static_cast<std::int32_t>(k);
+  auto permute = [&](auto& v) {
+    auto old = v;
+    for (std::uint32_t k = 0; k < n; ++k) v[k] = old[order[k]];
+  };
+  std::vector<double> times(n + kGlobalSlots);
+  for (std::uint32_t g = 0; g < kGlobalSlots; ++g) times[g] = calendar_.time(g);
+  for (std::uint32_t k = 0; k < n; ++k) times[k + kGlobalSlots] = calendar_.time(order[k] + kGlobalSlots);
+  permute(k_);
+  permute(w_);
+  permute(t_last_);
+  permute(ncoll_);
+  permute(last_partner_);
+  permute(ev_);
+  permute(ev2_);
+  permute(t2_);
+  permute(id_);
+  permute(cx_);
+  permute(cy_);
+  permute(cz_);
+  for (std::uint32_t k = 0; k < n; ++k) {
+    if (last_partner_[k] >= 0) last_partner_[k] = newidx[last_partner_[k]];
+    if (ev_[k].partner >= 0) ev_[k].partner = newidx[ev_[k].partner];
+    if (ev2_[k].partner >= 0) ev2_[k].partner = newidx[ev2_[k].partner];
+    slot_of_[id_[k]] = k;
+  }
+  if (lists_) {
+    permute(R_);
+    std::vector<std::int32_t> lists(list_.size(), -1);
+    std::vector<std::uint32_t> counts(n);
+    for (std::uint32_t k = 0; k < n; ++k) {
+      const std::uint32_t old = order[k];
+      counts[k] = list_count_[old];
+      for (std::uint32_t m = 0; m < counts[k]; ++m)
+        lists[static_cast<std::size_t>(k) * cap_ + m] = newidx[list_[static_cast<std::size_t>(old) * cap_ + m]];
+    }
+    list_.swap(lists);
+    list_count_.swap(counts);
+  }
+  std::fill(head_.begin(), head_.end(), -1);
+  for (std::uint32_t k = n; k-- > 0;) cell_insert(k);  // descending: each cell's list ascends
+  calendar_.assign(times);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -204,19 +263,26 @@ void Simulation::cell_remove(std::uint32_t i) {
 // ---------------------------------------------------------------------------------------------
 // Views
 // ---------------------------------------------------------------------------------------------
-Vec3 Simulation::position(std::size_t i) const { return flight_position(k_[i].r, k_[i].v, now_ - k_[i].t, g_); }
-Vec3 Simulation::velocity(std::size_t i) const { return flight_velocity(k_[i].v, now_ - k_[i].t, g_); }
+Vec3 Simulation::pos_at(std::uint32_t n) const { return flight_position(k_[n].r, k_[n].v, now_ - k_[n].t, g_); }
+Vec3 Simulation::vel_at(std::uint32_t n) const { return flight_velocity(k_[n].v, now_ - k_[n].t, g_); }
 
 WallState Simulation::wall() const {
   if (drive_.shape() == DriveShape::biparabolic) return drive_.in_segment(segment_, now_ - drive_.segment_start(segment_));
   return drive_.at(now_);
 }
 
+std::size_t Simulation::memory_bytes() const {
+  auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  return bytes(k_) + bytes(w_) + bytes(t_last_) + bytes(ncoll_) + bytes(last_partner_) + bytes(ev_) + bytes(ev2_) +
+         bytes(t2_) + bytes(R_) + bytes(list_count_) + bytes(list_) + bytes(head_) + bytes(next_) + bytes(prev_) +
+         bytes(cx_) + bytes(cy_) + bytes(cz_) + calendar_.memory_bytes();
+}
+
 double Simulation::total_energy() const {
   double e = 0.0;
   for (std::size_t i = 0; i < size(); ++i) {
-    const Vec3 v = velocity(i);
-    e += 0.5 * norm2(v) + 0.5 * inertia_ * norm2(w_[i]) + (pz_ ? 0.0 : g_ * position(i).z);
+    const Vec3 v = vel_at(static_cast<std::uint32_t>(i));
+    e += 0.5 * norm2(v) + 0.5 * inertia_ * norm2(w_[i]) + (pz_ ? 0.0 : g_ * pos_at(static_cast<std::uint32_t>(i)).z);
   }
   return e;
 }
@@ -225,12 +291,12 @@ double Simulation::max_overlap_now() const {
   double worst = 0.0;
   const WallState w = wall();
   for (std::size_t i = 0; i < size(); ++i) {
-    const Vec3 ri = position(i);
+    const Vec3 ri = pos_at(static_cast<std::uint32_t>(i));
     if (has_floor_) worst = std::max(worst, w.z + kRadius - ri.z);
     if (!px_) worst = std::max({worst, kRadius - ri.x, ri.x - (Lx_ - kRadius)});
     if (!py_) worst = std::max({worst, kRadius - ri.y, ri.y - (Ly_ - kRadius)});
     for (std::size_t j = 0; j < i; ++j) {
-      const Vec3 rj = position(j);
+      const Vec3 rj = pos_at(static_cast<std::uint32_t>(j));
       const Vec3 d{min_image(ri.x - rj.x, px_, Lx_), min_image(ri.y - rj.y, py_, Ly_), min_image(ri.z - rj.z, pz_, Lz_)};
       worst = std::max(worst, 1.0 - norm(d));
     }
@@ -482,6 +548,11 @@ void Simulation::advance_to(double t) {
 }
 
 void Simulation::step() {
+  // Renumber every 4 N pair collisions (large systems only: below ~10³ everything is in cache).
+  if (k_.size() >= 1024 && stats_.pair_collisions >= next_reorder_) {
+    if (next_reorder_ > 0) reorder();
+    next_reorder_ = stats_.pair_collisions + 4 * k_.size();
+  }
   const std::uint32_t slot = calendar_.top();
   const double t = calendar_.top_time();
   // Zeno guard: an endless cascade of events at one instant means a bug or a resting contact
@@ -508,6 +579,10 @@ void Simulation::step() {
   EventType type = ev.type;
   if (type == EventType::pair && ncoll_[ev.partner] != ev.partner_ncoll) type = EventType::invalid;
   ++stats_.events_by_type[static_cast<std::size_t>(type)];  // the one place events are counted
+  if (params_.engine.check_invariants) {
+    check_particle(i);
+    if (type == EventType::pair) check_particle(static_cast<std::uint32_t>(ev.partner));
+  }
   switch (type) {
     case EventType::pair: process_pair(i); break;
     case EventType::floor: process_floor(i); break;
@@ -520,6 +595,42 @@ void Simulation::step() {
       predict(i);
       break;
     default: predict(i); break;
+  }
+}
+
+void Simulation::check_particle(std::uint32_t i) const {
+  // Invariants (engine issue): no overlap beyond 1e-9 d with a neighbour or a wall, no particle
+  // outside the box. Checked before the event is applied, at the event time.
+  constexpr double kTol = 1e-9;
+  const Vec3 ri = pos_at(i);
+  auto fail = [&](const std::string& what) {
+    throw std::logic_error("invariant violated at t = " + std::to_string(now_) + ", particle " + std::to_string(i) + ": " + what);
+  };
+  if (has_floor_) {
+    const double gap = ri.z - kRadius - wall().z;
+    if (gap < -kTol) fail("below the floor by " + std::to_string(-gap));
+  }
+  if (!px_ && (ri.x < kRadius - kTol || ri.x > Lx_ - kRadius + kTol)) fail("outside the side walls in x");
+  if (!py_ && (ri.y < kRadius - kTol || ri.y > Ly_ - kRadius + kTol)) fail("outside the side walls in y");
+  auto check = [&](std::int32_t j) {
+    if (static_cast<std::uint32_t>(j) == i) return;
+    const Vec3 rj = pos_at(static_cast<std::uint32_t>(j));
+    const Vec3 d{min_image(ri.x - rj.x, px_, Lx_), min_image(ri.y - rj.y, py_, Ly_), min_image(ri.z - rj.z, pz_, Lz_)};
+    if (1.0 - norm(d) > kTol) fail("overlaps particle " + std::to_string(j) + " by " + std::to_string(1.0 - norm(d)));
+  };
+  if (lists_) {
+    for (std::uint32_t k = 0; k < list_count_[i]; ++k) check(list_[static_cast<std::size_t>(i) * cap_ + k]);
+  } else {
+    for (std::int32_t dz = -1; dz <= 1; ++dz)
+      for (std::int32_t dy = -1; dy <= 1; ++dy)
+        for (std::int32_t dx = -1; dx <= 1; ++dx) {
+          std::int32_t x = cx_[i] + dx, y = cy_[i] + dy, z = cz_[i] + dz;
+          if (px_) x = (x + nx_) % nx_;
+          if (py_) y = (y + ny_) % ny_;
+          if (pz_) z = (z + nz_) % nz_;
+          if (x < 0 || x >= nx_ || y < 0 || y >= ny_ || z < 0 || z >= nz_) continue;
+          for (std::int32_t j = head_[cell_index(x, y, z)]; j >= 0; j = next_[j]) check(j);
+        }
   }
 }
 
@@ -771,9 +882,9 @@ void Simulation::process_sample() {
   // Summary accumulators (lab frame): ⟨|v|²⟩, ⟨I|w|²⟩, z_cm mean and variance (Welford).
   double v2 = 0.0, w2 = 0.0, z = 0.0;
   for (std::size_t i = 0; i < size(); ++i) {
-    v2 += norm2(velocity(i));
+    v2 += norm2(vel_at(static_cast<std::uint32_t>(i)));
     w2 += inertia_ * norm2(w_[i]);
-    z += position(i).z;
+    z += pos_at(static_cast<std::uint32_t>(i)).z;
   }
   const double zcm = z / static_cast<double>(size());
   ++stats_.samples;

@@ -5,6 +5,7 @@
 // Ties are broken by the smaller slot index, so the order of events is deterministic.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -25,6 +26,13 @@ class Calendar {
     for (std::uint32_t node = leaves_ - 1; node >= 1; --node) tree_[node] = winner(child(2 * node), child(2 * node + 1));
   }
 
+  /// Replaces every slot's time at once (O(slots)).
+  void assign(const std::vector<double>& times) {
+    std::fill(time_.begin(), time_.end(), std::numeric_limits<double>::infinity());
+    std::copy(times.begin(), times.end(), time_.begin());
+    for (std::uint32_t node = leaves_ - 1; node >= 1; --node) tree_[node] = winner(child(2 * node), child(2 * node + 1));
+  }
+
   /// Sets the time of `slot` and restores the tree. The replay stops as soon as a node keeps a
   /// winner other than `slot`: nothing above it can change.
   void set(std::uint32_t slot, double t) {
@@ -41,6 +49,7 @@ class Calendar {
   std::uint32_t top() const { return leaves_ > 1 ? tree_[1] : 0; }
   double top_time() const { return time_[top()]; }
   double time(std::uint32_t slot) const { return time_[slot]; }
+  std::size_t memory_bytes() const { return time_.capacity() * sizeof(double) + tree_.capacity() * sizeof(std::uint32_t); }
 
  private:
   std::uint32_t child(std::uint32_t node) const { return node >= leaves_ ? node - leaves_ : tree_[node]; }

@@ -117,6 +117,13 @@ struct EngineParams {
   /// renewed when it has moved shell/2 (no cell-crossing events); cells: the 27 surrounding
   /// cells with cell-crossing events (physics.md §3.6, §9.2).
   NeighbourSearch neighbours = NeighbourSearch::lists;
+  /// Check after every event that the particles taking part overlap no neighbour and no wall by
+  /// more than 1e-9 d (slow; on by default in an LFO_CHECK_INVARIANTS build).
+#ifdef LFO_CHECK_INVARIANTS
+  bool check_invariants = true;
+#else
+  bool check_invariants = false;
+#endif
   double neighbour_shell = 0.5;  ///< shell δ of the neighbour lists [d] (tuned in bench/bench_engine)
 
   bool operator==(const EngineParams&) const = default;

@@ -99,10 +99,11 @@ class Simulation {
   const Drive& drive() const { return drive_; }
   const Statistics& statistics() const { return stats_; }
 
-  // Read-only view at time(): positions extrapolated by free flight, stored state untouched.
-  Vec3 position(std::size_t i) const;
-  Vec3 velocity(std::size_t i) const;
-  Vec3 angular_velocity(std::size_t i) const { return w_[i]; }
+  // Read-only view at time() of particle i (its index in the initial state): positions
+  // extrapolated by free flight, stored state untouched.
+  Vec3 position(std::size_t i) const { return pos_at(slot_of_[i]); }
+  Vec3 velocity(std::size_t i) const { return vel_at(slot_of_[i]); }
+  Vec3 angular_velocity(std::size_t i) const { return w_[slot_of_[i]]; }
   WallState wall() const;
   /// Σ ½ m v² + ½ I w² + m g z at time().
   double total_energy() const;
@@ -112,6 +113,9 @@ class Simulation {
   /// Called at every sample time (after the transient), with the state viewed at that time.
   using SampleHook = std::function<void(const Simulation&)>;
   void on_sample(SampleHook hook) { sample_hook_ = std::move(hook); }
+
+  /// Heap memory held by the engine's state [bytes] (particles, lists, cells, calendar).
+  std::size_t memory_bytes() const;
 
   /// The next event's time (tests and progress reports).
   double next_event_time() const { return calendar_.top_time(); }
@@ -125,6 +129,11 @@ class Simulation {
   };
 
   void init(const ParticleStates& state, double t0);
+  // Internal indices: particles are renumbered now and then so that neighbours in space are
+  // neighbours in memory (reorder); id_ maps internal → initial index, slot_of_ the inverse.
+  Vec3 pos_at(std::uint32_t n) const;
+  Vec3 vel_at(std::uint32_t n) const;
+  void reorder();
   void step();
   void predict(std::uint32_t i);
   void repredict_invalid(std::uint32_t i);
@@ -142,6 +151,7 @@ class Simulation {
   void process_segment();
   void process_sample();
   void record_contact(std::uint32_t i, const Impulse& imp);
+  void check_particle(std::uint32_t i) const;
 
   // Cells (physics.md §9.2).
   void cell_setup();
@@ -173,6 +183,8 @@ class Simulation {
   // Particle state (structure of arrays), valid at each particle's own time k_[i].t.
   std::vector<Kinematics> k_;
   std::vector<Vec3> w_;
+  std::vector<std::uint32_t> id_, slot_of_;
+  std::uint64_t next_reorder_ = 0;  ///< pair-collision count of the next renumbering
   std::vector<double> t_last_;  ///< TC clock: time of the last collision
   std::vector<std::uint64_t> ncoll_;
   std::vector<std::int32_t> last_partner_;  ///< particle id, or kFloorPartner / kWallPartner − face
