@@ -14,6 +14,8 @@ add_library(lfo_sim
   src/simulation.cpp
   src/io/files.cpp
   src/io/summary.cpp
+  src/io/run_folder.cpp
+  src/observe/recorder.cpp
 )
 add_library(lfo::sim ALIAS lfo_sim)
 set_target_properties(lfo_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME lfo_sim)
@@ -23,7 +25,7 @@ target_include_directories(lfo_sim
 target_compile_features(lfo_sim PUBLIC cxx_std_20)
 target_link_libraries(lfo_sim
   PUBLIC nlohmann_json::nlohmann_json
-  PRIVATE tomlplusplus::tomlplusplus $<BUILD_INTERFACE:lfo_warnings>)
+  PRIVATE tomlplusplus::tomlplusplus HDF5::HDF5 $<BUILD_INTERFACE:lfo_warnings>)
 if(LFO_CHECK_INVARIANTS)
   target_compile_definitions(lfo_sim PUBLIC LFO_CHECK_INVARIANTS=1)
 endif()

@@ -26,6 +26,9 @@ if(LFO_BUILD_TOOLS)
   add_test(NAME cli.check_column COMMAND lfo-sim check ${PROJECT_SOURCE_DIR}/data/configs/column.toml --json)
   add_test(NAME cli.check_unknown_key COMMAND lfo-sim check --set drive.amplitde=2)
   set_tests_properties(cli.check_unknown_key PROPERTIES WILL_FAIL TRUE)
+  add_test(NAME cli.kill_resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/kill_resume.sh $<TARGET_FILE:lfo-sim>
+           ${CMAKE_CURRENT_BINARY_DIR}/kill_resume_work)
+  set_tests_properties(cli.kill_resume PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
   add_test(NAME cli.exit_codes COMMAND ${CMAKE_COMMAND} -DLFO_SIM=$<TARGET_FILE:lfo-sim>
            -DSRC=${PROJECT_SOURCE_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_work
            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/exit_codes.cmake)
@@ -40,6 +43,7 @@ set_tests_properties(install.find_package PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE
 lfo_add_test(test_sim_predict SOURCES sim/test_predict.cpp LIBS lfo::sim)
 lfo_add_test(test_sim_collide SOURCES sim/test_collide.cpp LIBS lfo::sim)
 lfo_add_test(test_sim_engine SOURCES sim/test_engine.cpp LIBS lfo::sim)
+lfo_add_test(test_sim_observe SOURCES sim/test_observe.cpp LIBS lfo::sim HDF5::HDF5)
 
 # Long physics validations (validation.md T4–T11): ctest -L validation; docs/validation.md.
 lfo_add_test(test_validation_bulk SOURCES validation/test_bulk.cpp LIBS lfo::sim LABELS validation)

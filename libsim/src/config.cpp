@@ -32,7 +32,8 @@ constexpr std::string_view kKeys[] = {
     "init.rotational_temperature", "init.z0", "init.seed",
     "run.periods", "run.transient_periods", "run.duration", "run.transient",
     "run.sample_interval", "run.checkpoint_interval",
-    "output.profile_bin", "output.snapshot_interval", "output.fields",
+    "output.profile_bin", "output.snapshot_interval", "output.fields", "output.field_bin", "output.field_window",
+    "output.g_free",
     "engine.resting_guard", "engine.cell_size", "engine.neighbours", "engine.neighbour_shell",
     "engine.check_invariants"};
 
@@ -142,6 +143,27 @@ class Reader {
     const bool ok = !std::isnan(x) && (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
     if (!ok) fail(std::string(full) + " = " + show(*n) + " is out of range: allowed " + range(lo, hi, lo_open, hi_open));
     return x;
+  }
+
+  /// An array of 1..max_len numbers, each > lo (lo_open) or ≥ lo, and < hi.
+  std::vector<double> numbers(std::string_view full, std::vector<double> def, double lo, double hi, bool lo_open,
+                              std::size_t min_len, std::size_t max_len) const {
+    const toml::node* n = node(full);
+    if (!n) return def;
+    const toml::array* arr = n->as_array();
+    if (!arr) fail(std::string(full) + " must be an array of numbers, e.g. [1.0, 0.75], got " + show(*n));
+    if (arr->size() < min_len || arr->size() > max_len)
+      fail(std::string(full) + " has " + std::to_string(arr->size()) + " entries: allowed " + std::to_string(min_len) + " to " +
+           std::to_string(max_len));
+    std::vector<double> out;
+    for (const toml::node& e : *arr) {
+      if (!e.is_number()) fail(std::string(full) + " must hold numbers only, got " + show(e));
+      const double x = e.value<double>().value();
+      if (std::isnan(x) || (lo_open ? x <= lo : x < lo) || x >= hi)
+        fail(std::string(full) + " entry " + show(e) + " is out of range: allowed " + range(lo, hi, lo_open, true));
+      out.push_back(x);
+    }
+    return out;
   }
 
   std::int64_t integer(std::string_view full, std::int64_t def, std::int64_t lo, std::int64_t hi) const {
@@ -380,6 +402,9 @@ Params parse_config(std::string_view toml_text, std::span<const std::string> ove
   p.output.profile_bin = r.number("output.profile_bin", 0.25, 0.0, kInf, true, true);
   p.output.snapshot_interval = r.number("output.snapshot_interval", 0.0, 0.0, kInf, false, true);
   p.output.fields = r.boolean("output.fields", true);
+  p.output.field_bin = r.number("output.field_bin", 1.0, 0.0, kInf, true, true);
+  p.output.field_window = r.number("output.field_window", 0.0, 0.0, kInf, false, true);
+  p.output.g_free = r.numbers("output.g_free", {1.0, 0.75, 1.5}, 0.0, kInf, true, 1, 8);
 
   // [engine]
   p.engine.resting_guard = r.boolean("engine.resting_guard", true);
@@ -453,6 +478,9 @@ void visit_config(const Params& p, const ConfigVisitor& f) {
   f("output", "profile_bin", p.output.profile_bin);
   f("output", "snapshot_interval", p.output.snapshot_interval);
   f("output", "fields", p.output.fields);
+  f("output", "field_bin", p.output.field_bin);
+  f("output", "field_window", p.output.field_window);
+  f("output", "g_free", p.output.g_free);
   f("engine", "resting_guard", p.engine.resting_guard);
   f("engine", "cell_size", p.engine.cell_size);
   f("engine", "neighbours", str(p.engine.neighbours));
@@ -476,7 +504,11 @@ std::string to_toml(const Params& p) {
           if constexpr (std::is_same_v<T, double>) os << format_number(x);
           else if constexpr (std::is_same_v<T, bool>) os << (x ? "true" : "false");
           else if constexpr (std::is_same_v<T, std::string>) os << '"' << x << '"';
-          else os << x;
+          else if constexpr (std::is_same_v<T, std::vector<double>>) {
+            os << '[';
+            for (std::size_t k = 0; k < x.size(); ++k) os << (k ? ", " : "") << format_number(x[k]);
+            os << ']';
+          } else os << x;
         },
         v);
     os << "\n";
@@ -528,6 +560,7 @@ nlohmann::json derived_json(const Params& p) {
   j["sample_interval"] = d.sample_interval;
   j["checkpoint_interval"] = d.checkpoint_interval;
   j["snapshot_interval"] = d.snapshot_interval;
+  j["field_window"] = d.field_window;
   j["samples"] = d.samples;
   return j;
 }

@@ -119,6 +119,7 @@ void resolve(Params& p) {
   d.sample_interval = p.run.sample_interval * d.time_unit;
   d.checkpoint_interval = p.run.checkpoint_interval * d.time_unit;
   d.snapshot_interval = p.output.snapshot_interval * d.time_unit;
+  d.field_window = p.output.field_window * d.time_unit;
   if (p.run.sample_interval > p.run.duration)
     fail("run.sample_interval = " + num(p.run.sample_interval) + " is out of range: allowed ≤ the measured window (" +
          num(p.run.duration) + ")");

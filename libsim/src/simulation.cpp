@@ -271,6 +271,35 @@ WallState Simulation::wall() const {
   return drive_.at(now_);
 }
 
+void Simulation::save_state(io::BlobWriter& w) const {
+  w.put(static_cast<std::uint64_t>(k_.size()));
+  w.put(now_), w.put(segment_), w.put(sample_k_), w.put(zeno_time_), w.put(zeno_count_), w.put(next_reorder_);
+  w.put(stats_);
+  w.put(k_), w.put(w_), w.put(t_last_), w.put(ncoll_), w.put(last_partner_), w.put(ev_), w.put(ev2_), w.put(t2_);
+  w.put(id_), w.put(slot_of_), w.put(R_), w.put(list_count_), w.put(list_), w.put(cap_);
+  w.put(nz_), w.put(head_), w.put(next_), w.put(prev_), w.put(cx_), w.put(cy_), w.put(cz_);
+  w.put(calendar_.times());
+}
+
+void Simulation::restore_state(io::BlobReader& r) {
+  std::uint64_t n = 0;
+  r.get(n);
+  if (n != k_.size()) throw std::runtime_error("checkpoint holds " + std::to_string(n) + " particles, the config " + std::to_string(k_.size()));
+  r.get(now_), r.get(segment_), r.get(sample_k_), r.get(zeno_time_), r.get(zeno_count_), r.get(next_reorder_);
+  r.get(stats_);
+  r.get(k_), r.get(w_), r.get(t_last_), r.get(ncoll_), r.get(last_partner_), r.get(ev_), r.get(ev2_), r.get(t2_);
+  r.get(id_), r.get(slot_of_), r.get(R_), r.get(list_count_), r.get(list_), r.get(cap_);
+  r.get(nz_), r.get(head_), r.get(next_), r.get(prev_), r.get(cx_), r.get(cy_), r.get(cz_);
+  std::vector<double> times;
+  r.get(times);
+  const std::size_t slots = k_.size() + kGlobalSlots;
+  if (times.size() < slots || k_.size() != n || head_.size() != static_cast<std::size_t>(nx_) * ny_ * nz_)
+    throw std::runtime_error("checkpoint state is inconsistent");
+  times.resize(slots);
+  calendar_.reset(static_cast<std::uint32_t>(slots));
+  calendar_.assign(times);
+}
+
 std::size_t Simulation::memory_bytes() const {
   auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   return bytes(k_) + bytes(w_) + bytes(t_last_) + bytes(ncoll_) + bytes(last_partner_) + bytes(ev_) + bytes(ev2_) +

@@ -1,41 +1,59 @@
 // lfo-sim: simulate vibrated granular columns (libsim). Thin: parse, call libsim, print.
-// Exit codes: 0 success, 1 runtime failure, 2 bad input.
+// Exit codes: 0 success, 1 runtime failure or interrupted (a checkpoint is written), 2 bad input.
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <memory>
+#include <sstream>
+#include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <vector>
-
-#include <chrono>
-#include <filesystem>
+#include <thread>
 #include <unistd.h>
+#include <vector>
 
 #include "lfo/sim/config.hpp"
 #include "lfo/sim/io/files.hpp"
+#include "lfo/sim/io/run_folder.hpp"
 #include "lfo/sim/io/summary.hpp"
+#include "lfo/sim/observe/recorder.hpp"
 #include "lfo/sim/params.hpp"
 #include "lfo/sim/simulation.hpp"
 
 namespace {
 
+namespace fs = std::filesystem;
 using lfo::sim::Params;
 
 constexpr int kExitOk = 0;
 constexpr int kExitRuntime = 1;
 constexpr int kExitBadInput = 2;
 
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) { g_stop.store(true); }
+
+/// Bad input found by the tool itself (flags, folders): exit status 2.
+struct BadInput : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 Params load(const std::string& path, const std::vector<std::string>& sets) {
   return path.empty() ? lfo::sim::default_config(sets) : lfo::sim::load_config(path, sets);
 }
 
-/// Seven significant digits for the human-readable block (the TOML above it is exact).
+/// Seven significant digits for the human-readable lines (files hold full precision).
 std::string fmt(double x) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.7g", x);
   return buf;
 }
+std::string fmt(const nlohmann::json& j) { return j.is_number() ? fmt(j.get<double>()) : std::string("n/a"); }
 
 void print_derived(const Params& p) {
   const auto& d = p.derived;
@@ -68,70 +86,237 @@ int cmd_check(const std::string& config, const std::vector<std::string>& sets, b
   return kExitOk;
 }
 
+// ---------------------------------------------------------------------------------------------
+// Runs
+// ---------------------------------------------------------------------------------------------
+struct Job {
+  Params params;
+  fs::path dir;
+  std::string config_toml;
+  bool resume = false;
+  // Progress, read by the printing thread.
+  std::atomic<double> fraction{0.0};
+  std::atomic<std::uint64_t> events{0};
+  std::atomic<int> status{-1};  ///< exit status once finished
+  std::string error;
+  nlohmann::json summary;
+};
+
+/// Files an lfo run folder holds; --force removes exactly these before a new run.
+void clear_run_folder(const fs::path& dir) {
+  for (const char* f : {"config.toml", "run.h5", "summary.json", "profile_lab.csv", "profile_floor.csv",
+                        "profile_centred.csv", "checkpoint.bin"})
+    fs::remove(dir / f);
+  if (fs::is_directory(dir / "snapshots"))
+    for (const auto& e : fs::directory_iterator(dir / "snapshots"))
+      if (e.path().extension() == ".vtk") fs::remove(e.path());
+}
+
+void run_job(Job& job) {
+  try {
+    const Params& p = job.params;
+    const auto start = std::chrono::steady_clock::now();
+    auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+    const fs::path snaps = p.output.snapshot_interval > 0 ? job.dir / "snapshots" : fs::path{};
+    if (!snaps.empty()) fs::create_directories(snaps);
+    lfo::sim::Simulation sim(p);
+    lfo::sim::observe::Recorder rec(p, snaps);
+    double wall_before = 0.0;
+    if (job.resume) wall_before = lfo::sim::io::read_checkpoint(job.dir, sim, rec, job.config_toml);
+    sim.on_sample([&rec](const lfo::sim::Simulation& s) { rec.sample(s); });
+
+    const double t_end = p.derived.t_end, dc = p.derived.checkpoint_interval;
+    const double step = t_end / 2000.0;  // progress granularity; does not change the dynamics
+    double next_ckpt = dc > 0 ? (std::floor(sim.time() / dc) + 1) * dc : t_end * 2;
+    while (sim.time() < t_end) {
+      const double target = std::min({t_end, next_ckpt, sim.time() + step});
+      sim.advance_to(target);
+      job.fraction = sim.time() / t_end;
+      job.events = sim.statistics().events;
+      if (sim.time() >= next_ckpt && sim.time() < t_end) {
+        lfo::sim::io::write_checkpoint(job.dir, sim, rec, wall_before + elapsed(), job.config_toml);
+        next_ckpt += dc;
+      }
+      if (g_stop.load() && sim.time() < t_end) {
+        lfo::sim::io::write_checkpoint(job.dir, sim, rec, wall_before + elapsed(), job.config_toml);
+        job.error = "interrupted at t = " + fmt(sim.time()) + " t_g; checkpoint written, continue with: lfo-sim resume " +
+                    job.dir.string();
+        job.status = kExitRuntime;
+        return;
+      }
+    }
+    lfo::sim::io::write_outputs(job.dir, sim, rec, wall_before + elapsed(), job.config_toml);
+    job.summary = lfo::sim::io::summary_json(sim, wall_before + elapsed());
+    fs::remove(job.dir / "checkpoint.bin");
+    job.fraction = 1.0;
+    job.status = kExitOk;
+  } catch (const lfo::sim::io::CheckpointError& e) {
+    job.error = e.what();
+    job.status = kExitBadInput;
+  } catch (const std::exception& e) {
+    job.error = std::string("runtime error: ") + e.what();
+    job.status = kExitRuntime;
+  }
+}
+
+/// Runs the jobs on `threads` threads with a progress line on a terminal.
+int run_jobs(std::vector<std::unique_ptr<Job>>& jobs, int threads, bool quiet, bool json) {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  std::atomic<std::size_t> next{0};
+  std::vector<std::thread> pool;
+  for (int k = 0; k < std::max(1, threads); ++k)
+    pool.emplace_back([&] {
+      for (std::size_t i; (i = next++) < jobs.size();) run_job(*jobs[i]);
+    });
+  const bool tty = !quiet && ::isatty(STDERR_FILENO);
+  const auto start = std::chrono::steady_clock::now();
+  auto finished = [&] {
+    for (auto& j : jobs)
+      if (j->status < 0) return false;
+    return true;
+  };
+  while (!finished()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    if (!tty) continue;
+    double frac = 0, events = 0;
+    for (auto& j : jobs) frac += j->fraction, events += static_cast<double>(j->events.load());
+    frac /= static_cast<double>(jobs.size());
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const Params& p = jobs[0]->params;
+    char line[256];
+    if (p.derived.period > 0)
+      std::snprintf(line, sizeof line, "\r%s%.0f/%.0f periods  t = %.4g t_g  %.3g events/s  ETA %.0f s   ",
+                    jobs.size() > 1 ? (std::to_string(jobs.size()) + " runs: ").c_str() : "", frac * p.derived.t_end / p.derived.period,
+                    p.derived.t_end / p.derived.period, frac * p.derived.t_end, events / std::max(el, 1e-9),
+                    frac > 0 ? el * (1 - frac) / frac : 0.0);
+    else
+      std::snprintf(line, sizeof line, "\rt = %.4g / %.4g t_g  %.3g events/s  ETA %.0f s   ", frac * p.derived.t_end,
+                    p.derived.t_end, events / std::max(el, 1e-9), frac > 0 ? el * (1 - frac) / frac : 0.0);
+    std::cerr << line << std::flush;
+  }
+  for (auto& t : pool) t.join();
+  if (tty) std::cerr << "\n";
+  int status = kExitOk;
+  nlohmann::json all = nlohmann::json::array();
+  for (auto& j : jobs) {
+    if (j->status != kExitOk) {
+      std::cerr << "lfo-sim: " << (j->status == kExitBadInput ? "error: " : "") << j->dir.string() << ": " << j->error << "\n";
+      status = std::max(status, j->status.load());
+      continue;
+    }
+    all.push_back(j->summary);
+    if (!quiet && !json) {
+      const auto& s = j->summary;
+      std::cout << "lfo-sim: " << j->dir.string() << ": " << s["events"] << " events, " << s["collisions"] << " collisions, "
+                << fmt(s["wall_seconds"]) << " s (" << fmt(s["events_per_second"]) << " events/s); <z_cm> = "
+                << fmt(s["mean_z_cm"]) << " d, std z_cm = " << fmt(s["std_z_cm"]) << " d, T = " << fmt(s["temperature"])
+                << "\n";
+    }
+  }
+  if (json) std::cout << (jobs.size() == 1 && all.size() == 1 ? all[0] : all).dump(2) << "\n";
+  return status;
+}
+
+/// "1-10" or "1,3,5" or "7".
+std::vector<std::int64_t> parse_seeds(const std::string& spec) {
+  std::vector<std::int64_t> out;
+  std::stringstream ss(spec);
+  std::string part;
+  auto num = [&](const std::string& s) {
+    std::size_t pos = 0;
+    long long v = -1;
+    try {
+      v = std::stoll(s, &pos);
+    } catch (...) {
+    }
+    if (pos != s.size() || v < 0) throw BadInput("--seeds '" + spec + "': expected seeds ≥ 0 as A-B or A,B,C");
+    return static_cast<std::int64_t>(v);
+  };
+  while (std::getline(ss, part, ',')) {
+    const auto dash = part.find('-');
+    if (dash == std::string::npos) {
+      out.push_back(num(part));
+    } else {
+      const std::int64_t a = num(part.substr(0, dash)), b = num(part.substr(dash + 1));
+      if (b < a || b - a > 100000) throw BadInput("--seeds '" + spec + "': a range A-B needs A ≤ B (at most 100000 seeds)");
+      for (std::int64_t s = a; s <= b; ++s) out.push_back(s);
+    }
+  }
+  if (out.empty()) throw BadInput("--seeds '" + spec + "': no seed given");
+  return out;
+}
+
 struct RunOptions {
-  std::string config;
+  std::string config, out, seeds;
   std::vector<std::string> sets;
-  std::string out;
   std::int64_t seed = -1;
+  int jobs = 1;
   bool force = false, quiet = false, json = false;
 };
 
-/// Runs one simulation into `out`: config.toml (resolved) and summary.json, both atomic.
 int cmd_run(const RunOptions& o) {
+  std::vector<std::int64_t> seeds;
+  if (!o.seeds.empty()) {
+    if (o.seed >= 0) throw BadInput("give --seed or --seeds, not both");
+    seeds = parse_seeds(o.seeds);
+  }
   std::vector<std::string> sets = o.sets;
   if (o.seed >= 0) sets.push_back("init.seed=" + std::to_string(o.seed));
-  const Params p = load(o.config, sets);  // bad input fails here, before any folder exists
-  namespace fs = std::filesystem;
+  const Params base = load(o.config, sets);  // bad input fails here, before any folder exists
   std::string out = o.out;
   if (out.empty()) out = (o.config.empty() ? std::string("column") : fs::path(o.config).stem().string()) + "-run";
-  const fs::path dir(out);
-  if (fs::exists(dir) && !o.force) {
-    std::cerr << "lfo-sim: error: output folder '" << out << "' exists (use --force to overwrite)\n";
-    return kExitBadInput;
-  }
-  fs::create_directories(dir);
-  lfo::sim::io::write_file_atomic(dir / "config.toml", lfo::sim::to_toml(p));
+  const fs::path root(out);
 
-  const auto start = std::chrono::steady_clock::now();
-  auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
-  lfo::sim::Simulation sim(p);
-  const bool progress = !o.quiet && ::isatty(STDERR_FILENO);
-  const double t_end = p.derived.t_end;
-  const double chunk = t_end / 1000.0;
-  double last_print = -1.0;
-  for (int k = 1; k <= 1000; ++k) {
-    sim.advance_to(k == 1000 ? t_end : chunk * k);
-    const double el = seconds();
-    if (progress && el - last_print > 0.5) {
-      last_print = el;
-      const double frac = sim.time() / t_end;
-      const double eta = frac > 0 ? el * (1.0 - frac) / frac : 0.0;
-      char line[256];
-      if (p.derived.period > 0)
-        std::snprintf(line, sizeof line, "\r%.0f/%.0f periods  t = %.4g t_g  %.3g events/s  ETA %.0f s   ",
-                      sim.time() / p.derived.period, t_end / p.derived.period, sim.time(),
-                      static_cast<double>(sim.statistics().events) / el, eta);
-      else
-        std::snprintf(line, sizeof line, "\rt = %.4g / %.4g t_g  %.3g events/s  ETA %.0f s   ", sim.time(), t_end,
-                      static_cast<double>(sim.statistics().events) / el, eta);
-      std::cerr << line << std::flush;
+  std::vector<std::unique_ptr<Job>> jobs;
+  auto add_job = [&](const fs::path& dir, std::int64_t seed) {
+    auto job = std::make_unique<Job>();
+    job->params = base;
+    if (seed >= 0) {
+      std::vector<std::string> s = sets;
+      s.push_back("init.seed=" + std::to_string(seed));
+      job->params = load(o.config, s);
+    }
+    job->dir = dir;
+    job->config_toml = lfo::sim::to_toml(job->params);
+    jobs.push_back(std::move(job));
+  };
+  if (seeds.empty()) {
+    add_job(root, -1);
+  } else {
+    for (std::int64_t s : seeds) {
+      char name[32];
+      std::snprintf(name, sizeof name, "seed-%04lld", static_cast<long long>(s));
+      add_job(root / name, s);
     }
   }
-  if (progress) std::cerr << "\n";
-  const nlohmann::json summary = lfo::sim::io::summary_json(sim, seconds());
-  lfo::sim::io::write_file_atomic(dir / "summary.json", summary.dump(2) + "\n");
-  if (o.json) {
-    std::cout << summary.dump(2) << "\n";
-  } else if (!o.quiet) {
-    std::cout << "lfo-sim: " << out << ": " << summary["events"] << " events, " << summary["collisions"]
-              << " collisions in " << fmt(summary["wall_seconds"].get<double>()) << " s ("
-              << fmt(summary["events_per_second"].is_null() ? 0.0 : summary["events_per_second"].get<double>())
-              << " events/s); <z_cm> = "
-              << (summary["mean_z_cm"].is_null() ? std::string("n/a") : fmt(summary["mean_z_cm"].get<double>()))
-              << ", std z_cm = "
-              << (summary["std_z_cm"].is_null() ? std::string("n/a") : fmt(summary["std_z_cm"].get<double>())) << "\n";
+  for (auto& j : jobs)
+    if (fs::exists(j->dir / "config.toml") && !o.force)
+      throw BadInput("output folder '" + j->dir.string() + "' holds a run (use --force to overwrite, or lfo-sim resume)");
+  if (fs::exists(root) && !fs::is_directory(root)) throw BadInput("--out '" + out + "' exists and is not a folder");
+  for (auto& j : jobs) {
+    fs::create_directories(j->dir);
+    clear_run_folder(j->dir);
+    lfo::sim::io::write_file_atomic(j->dir / "config.toml", j->config_toml);
   }
-  return kExitOk;
+  return run_jobs(jobs, o.jobs, o.quiet, o.json);
+}
+
+int cmd_resume(const std::string& dir, bool quiet, bool json) {
+  const fs::path d(dir);
+  if (!fs::exists(d / "config.toml")) throw BadInput("'" + dir + "' is not a run folder (no config.toml)");
+  if (!fs::exists(d / "checkpoint.bin")) {
+    if (fs::exists(d / "summary.json")) throw BadInput("'" + dir + "' has finished (summary.json is there); nothing to resume");
+    throw BadInput("'" + dir + "' has no checkpoint.bin to resume from");
+  }
+  auto job = std::make_unique<Job>();
+  job->params = lfo::sim::load_config(d / "config.toml");
+  job->dir = d;
+  job->config_toml = lfo::sim::to_toml(job->params);
+  job->resume = true;
+  std::vector<std::unique_ptr<Job>> jobs;
+  jobs.push_back(std::move(job));
+  return run_jobs(jobs, 1, quiet, json);
 }
 
 }  // namespace
@@ -150,14 +335,23 @@ int main(int argc, char** argv) {
   check->add_flag("--json", json, "Print JSON instead of TOML");
 
   RunOptions ro;
-  auto* run = app.add_subcommand("run", "Run a simulation into a run folder (config.toml, summary.json)");
+  auto* run = app.add_subcommand("run", "Run a simulation into a run folder (docs/file-formats.md)");
   run->add_option("config", ro.config, "TOML config file (default: the built-in column)");
   run->add_option("--out", ro.out, "Run folder (default: CONFIGNAME-run)");
   run->add_option("--set", ro.sets, "Override a key: --set section.key=value (repeatable)")->take_all();
   run->add_option("--seed", ro.seed, "Random seed (overrides init.seed)")->check(CLI::NonNegativeNumber);
+  run->add_option("--seeds", ro.seeds, "An ensemble: seeds A-B or A,B,C, one run each in OUT/seed-NNNN/");
+  run->add_option("--jobs", ro.jobs, "Runs in parallel (with --seeds)")->check(CLI::Range(1, 1024));
   run->add_flag("--force", ro.force, "Overwrite an existing run folder");
   run->add_flag("--quiet", ro.quiet, "Print nothing but errors");
   run->add_flag("--json", ro.json, "Print the summary as JSON");
+
+  std::string resume_dir;
+  bool rquiet = false, rjson = false;
+  auto* resume = app.add_subcommand("resume", "Continue an interrupted run from its last checkpoint");
+  resume->add_option("dir", resume_dir, "Run folder")->required();
+  resume->add_flag("--quiet", rquiet, "Print nothing but errors");
+  resume->add_flag("--json", rjson, "Print the summary as JSON");
 
   try {
     app.parse(argc, argv);
@@ -175,7 +369,11 @@ int main(int argc, char** argv) {
   try {
     if (check->parsed()) return cmd_check(config, sets, json);
     if (run->parsed()) return cmd_run(ro);
+    if (resume->parsed()) return cmd_resume(resume_dir, rquiet, rjson);
   } catch (const lfo::sim::ConfigError& e) {
+    std::cerr << "lfo-sim: error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const BadInput& e) {
     std::cerr << "lfo-sim: error: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {

@@ -49,6 +49,7 @@ class Calendar {
   std::uint32_t top() const { return leaves_ > 1 ? tree_[1] : 0; }
   double top_time() const { return time_[top()]; }
   double time(std::uint32_t slot) const { return time_[slot]; }
+  const std::vector<double>& times() const { return time_; }
   std::size_t memory_bytes() const { return time_.capacity() * sizeof(double) + tree_.capacity() * sizeof(std::uint32_t); }
 
  private:

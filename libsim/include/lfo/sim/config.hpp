@@ -11,6 +11,7 @@
 #include <string>
 #include <string_view>
 #include <variant>
+#include <vector>
 
 #include "lfo/sim/params.hpp"
 
@@ -38,7 +39,7 @@ std::string_view default_config_text();
 Params default_config(std::span<const std::string> overrides = {});
 
 /// One key's value as the config holds it.
-using ConfigValue = std::variant<double, std::int64_t, bool, std::string>;
+using ConfigValue = std::variant<double, std::int64_t, bool, std::string, std::vector<double>>;
 using ConfigVisitor = std::function<void(std::string_view section, std::string_view key, const ConfigValue&)>;
 
 /// Calls `f` for every key of the resolved configuration, in documentation order: the one

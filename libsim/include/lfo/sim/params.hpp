@@ -12,6 +12,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace lfo::sim {
 
@@ -105,6 +106,10 @@ struct OutputParams {
   double profile_bin = 0.25;       ///< bin width of the z profiles [d]
   double snapshot_interval = 0.0;  ///< time between snapshots, in the run's unit; 0: none
   bool fields = true;              ///< record the 2-D (x, z) fields
+  double field_bin = 1.0;          ///< bin side of the 2-D fields [d]
+  double field_window = 0.0;       ///< averaging window of the fields from the transient's end, in the run's unit; 0: all
+  /// Free-flight gap criteria g_free [d] for m_s (physics.md §6.6) [PROPOSAL]; the first is primary.
+  std::vector<double> g_free = {1.0, 0.75, 1.5};
 
   bool operator==(const OutputParams&) const = default;
 };
@@ -149,6 +154,7 @@ struct Derived {
   double sample_interval = 0.0;      ///< [t_g]
   double checkpoint_interval = 0.0;  ///< [t_g]
   double snapshot_interval = 0.0;    ///< [t_g]
+  double field_window = 0.0;         ///< [t_g]; 0: the whole measured window
   std::int64_t samples = 0;   ///< samples in the measured window
 
   bool operator==(const Derived&) const = default;

@@ -21,6 +21,7 @@
 #include "lfo/sim/calendar.hpp"
 #include "lfo/sim/collide.hpp"
 #include "lfo/sim/drive.hpp"
+#include "lfo/sim/io/blob.hpp"
 #include "lfo/sim/lattice.hpp"
 #include "lfo/sim/params.hpp"
 #include "lfo/sim/vec3.hpp"
@@ -113,6 +114,11 @@ class Simulation {
   /// Called at every sample time (after the transient), with the state viewed at that time.
   using SampleHook = std::function<void(const Simulation&)>;
   void on_sample(SampleHook hook) { sample_hook_ = std::move(hook); }
+
+  /// The complete dynamic state, for checkpoints: restoring it into a Simulation built from the
+  /// same parameters continues the run bit for bit.
+  void save_state(io::BlobWriter& w) const;
+  void restore_state(io::BlobReader& r);
 
   /// Heap memory held by the engine's state [bytes] (particles, lists, cells, calendar).
   std::size_t memory_bytes() const;

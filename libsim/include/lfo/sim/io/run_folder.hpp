@@ -1,0 +1,42 @@
+// The run folder (docs/file-formats.md):
+//   config.toml      the resolved configuration, runnable as it is
+//   run.h5           every series, profile and field, each with its units as attributes
+//   summary.json     the engine's statistics and the run's averages (io/summary.hpp)
+//   profile_lab.csv, profile_floor.csv, profile_centred.csv   quick-look copies of the profiles
+//   checkpoint.bin   the last checkpoint (format version, checksum); removed when the run ends
+//   snapshots/       snapshot-NNNNNN.vtk
+// Every file is written atomically (a temporary name, then a rename).
+#pragma once
+
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+
+#include "lfo/sim/observe/recorder.hpp"
+#include "lfo/sim/simulation.hpp"
+
+namespace lfo::sim::io {
+
+/// A checkpoint that cannot be used (missing, corrupt, another format or another config).
+class CheckpointError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+inline constexpr std::uint32_t kCheckpointVersion = 1;
+
+/// Writes run.h5, the CSV profiles and summary.json into `dir`.
+void write_outputs(const std::filesystem::path& dir, const Simulation& sim, const observe::Recorder& rec,
+                   double wall_seconds, const std::string& config_toml);
+
+/// Writes `dir`/checkpoint.bin: magic, version, payload size, FNV-1a checksum, payload (config
+/// text, wall seconds so far, engine state, recorder state).
+void write_checkpoint(const std::filesystem::path& dir, const Simulation& sim, const observe::Recorder& rec,
+                      double wall_seconds, const std::string& config_toml);
+
+/// Restores a checkpoint into `sim` and `rec` (built from the same config); returns the wall
+/// seconds spent before it. Throws CheckpointError naming what is wrong.
+double read_checkpoint(const std::filesystem::path& dir, Simulation& sim, observe::Recorder& rec,
+                       const std::string& config_toml);
+
+}  // namespace lfo::sim::io

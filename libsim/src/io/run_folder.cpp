@@ -1,0 +1,301 @@
+#include "lfo/sim/io/run_folder.hpp"
+
+#include <hdf5.h>
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <vector>
+
+#include "lfo/sim/config.hpp"
+#include "lfo/sim/io/blob.hpp"
+#include "lfo/sim/io/files.hpp"
+#include "lfo/sim/io/summary.hpp"
+
+namespace lfo::sim::io {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr char kMagic[8] = {'L', 'F', 'O', 'C', 'K', 'P', 'T', '\0'};
+
+// ---------------------------------------------------------------------------------------------
+// HDF5 (C API) with RAII handles; every call checked.
+// ---------------------------------------------------------------------------------------------
+class H5 {
+ public:
+  H5(hid_t id, herr_t (*close)(hid_t), const char* what) : id_(id), close_(close) {
+    if (id_ < 0) throw std::runtime_error(std::string("HDF5: cannot ") + what);
+  }
+  H5(const H5&) = delete;
+  H5& operator=(const H5&) = delete;
+  ~H5() { close_(id_); }
+  operator hid_t() const { return id_; }
+
+ private:
+  hid_t id_;
+  herr_t (*close_)(hid_t);
+};
+
+void check(herr_t st, const char* what) {
+  if (st < 0) throw std::runtime_error(std::string("HDF5: cannot ") + what);
+}
+
+void attr_string(hid_t obj, const char* name, const std::string& value) {
+  // Variable-length UTF-8: h5py reads it as str.
+  H5 type(H5Tcopy(H5T_C_S1), H5Tclose, "copy string type");
+  check(H5Tset_size(type, H5T_VARIABLE), "size string type");
+  check(H5Tset_cset(type, H5T_CSET_UTF8), "set UTF-8");
+  H5 space(H5Screate(H5S_SCALAR), H5Sclose, "create scalar space");
+  H5 a(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose, "create attribute");
+  const char* text = value.c_str();
+  check(H5Awrite(a, type, &text), "write attribute");
+}
+
+void attr_double(hid_t obj, const char* name, double value) {
+  H5 space(H5Screate(H5S_SCALAR), H5Sclose, "create scalar space");
+  H5 a(H5Acreate2(obj, name, H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose, "create attribute");
+  check(H5Awrite(a, H5T_NATIVE_DOUBLE, &value), "write attribute");
+}
+
+template <class T>
+hid_t native();
+template <>
+hid_t native<double>() { return H5T_NATIVE_DOUBLE; }
+template <>
+hid_t native<std::int32_t>() { return H5T_NATIVE_INT32; }
+template <>
+hid_t native<std::int64_t>() { return H5T_NATIVE_INT64; }
+
+template <class T>
+void dataset(hid_t group, const char* name, const std::vector<T>& data, std::vector<hsize_t> dims, const char* units,
+             const std::string& description) {
+  hsize_t total = 1;
+  for (hsize_t d : dims) total *= d;
+  if (total != data.size()) throw std::logic_error(std::string("dataset ") + name + ": size mismatch");
+  H5 space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose, "create dataspace");
+  // No modification times in the object headers: the same run gives the same bytes.
+  H5 dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, "create property list");
+  check(H5Pset_obj_track_times(dcpl, 0), "switch off time tracking");
+  H5 ds(H5Dcreate2(group, name, native<T>(), space, H5P_DEFAULT, dcpl, H5P_DEFAULT), H5Dclose, "create dataset");
+  if (total > 0) check(H5Dwrite(ds, native<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), "write dataset");
+  attr_string(ds, "units", units);
+  attr_string(ds, "description", description);
+}
+
+/// Normalised columns of a z profile (physics.md §6.5).
+struct ProfileColumns {
+  std::vector<double> z, z_lower, count, number_density, packing_fraction, vx, vy, vz, temperature, temperature_literal,
+      rotational_temperature;
+};
+
+ProfileColumns columns(const observe::Profile& prof, double samples, double base_area) {
+  ProfileColumns c;
+  const double h = prof.bin();
+  for (std::size_t k = 0; k < prof.bins().size(); ++k) {
+    const observe::ProfileBin& b = prof.bins()[k];
+    c.z_lower.push_back(prof.edge(k));
+    c.z.push_back(prof.edge(k) + 0.5 * h);
+    c.count.push_back(b.count / samples);
+    c.number_density.push_back(b.count / (samples * base_area * h));
+    c.packing_fraction.push_back(b.volume / (samples * base_area * h));
+    const double inv = b.count > 0 ? 1.0 / b.count : kNaN;
+    const double Vx = b.vx * inv, Vy = b.vy * inv, Vz = b.vz * inv;
+    c.vx.push_back(Vx), c.vy.push_back(Vy), c.vz.push_back(Vz);
+    // T_g = (m/3)⟨|v − V|²⟩ with V the window-averaged bin velocity = (⟨|v|²⟩ − |V|²)/3.
+    const double T = (b.v2 * inv - (Vx * Vx + Vy * Vy + Vz * Vz)) / 3.0;
+    c.temperature.push_back(T);
+    c.temperature_literal.push_back(2.0 * T);  // the paper's printed (2/3)⟨|v − V|²⟩ (§6.5)
+    c.rotational_temperature.push_back(b.Iw2 * inv / 3.0);
+  }
+  return c;
+}
+
+/// A group without modification times (reproducible files).
+hid_t make_group(hid_t parent, const char* name) {
+  H5 gcpl(H5Pcreate(H5P_GROUP_CREATE), H5Pclose, "create property list");
+  check(H5Pset_obj_track_times(gcpl, 0), "switch off time tracking");
+  return H5Gcreate2(parent, name, H5P_DEFAULT, gcpl, H5P_DEFAULT);
+}
+
+void write_profile_group(hid_t file, const char* name, const ProfileColumns& c, const char* zname, const std::string& frame) {
+  H5 g(make_group(file, name), H5Gclose, "create group");
+  attr_string(g, "frame", frame);
+  const hsize_t n = c.z.size();
+  dataset(g, zname, c.z, {n}, "d", "bin centre (" + frame + ")");
+  dataset(g, (std::string(zname) + "_lower").c_str(), c.z_lower, {n}, "d", "lower bin edge");
+  dataset(g, "count", c.count, {n}, "particles", "mean number of particle centres in the bin per sample");
+  dataset(g, "number_density", c.number_density, {n}, "d^-3", "particle centres per volume, time-averaged");
+  dataset(g, "packing_fraction", c.packing_fraction, {n}, "1", "exact sphere-slab volume fraction, time-averaged");
+  dataset(g, "velocity_x", c.vx, {n}, "d/t_g", "mean velocity, window average per bin");
+  dataset(g, "velocity_y", c.vy, {n}, "d/t_g", "mean velocity, window average per bin");
+  dataset(g, "velocity_z", c.vz, {n}, "d/t_g", "mean velocity, window average per bin (floor frame: relative to the floor)");
+  dataset(g, "temperature", c.temperature, {n}, "m d^2/t_g^2", "translational granular temperature (m/3)<|v - V|^2> (physics.md 6.5)");
+  dataset(g, "temperature_literal", c.temperature_literal, {n}, "m d^2/t_g^2", "the paper's printed formula (2/3)<|v - V|^2>");
+  dataset(g, "rotational_temperature", c.rotational_temperature, {n}, "m d^2/t_g^2", "I <|w|^2>/3");
+}
+
+std::string csv(const ProfileColumns& c, const char* zname, bool full) {
+  std::ostringstream os;
+  os.precision(10);
+  os << zname << ",count,number_density";
+  if (full) os << ",packing_fraction,velocity_x,velocity_y,velocity_z,temperature,temperature_literal,rotational_temperature";
+  os << '\n';
+  for (std::size_t k = 0; k < c.z.size(); ++k) {
+    os << c.z[k] << ',' << c.count[k] << ',' << c.number_density[k];
+    if (full)
+      os << ',' << c.packing_fraction[k] << ',' << c.vx[k] << ',' << c.vy[k] << ',' << c.vz[k] << ',' << c.temperature[k]
+         << ',' << c.temperature_literal[k] << ',' << c.rotational_temperature[k];
+    os << '\n';
+  }
+  return os.str();
+}
+
+void write_hdf5(const std::filesystem::path& path, const Simulation& sim, const observe::Recorder& rec,
+                const std::string& config_toml) {
+  const Params& p = sim.params();
+  const double samples = static_cast<double>(std::max<std::int64_t>(1, rec.samples()));
+  const double area = p.box.lx * p.box.ly;
+  H5 file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose, "create file");
+  attr_string(file, "lfo_version", "0.1.0");
+  attr_string(file, "format", "lfo run 1 (docs/file-formats.md)");
+  attr_string(file, "config", config_toml);
+  attr_double(file, "n", static_cast<double>(sim.size()));
+  attr_double(file, "lx", p.box.lx);
+  attr_double(file, "ly", p.box.ly);
+  attr_double(file, "g", p.gravity.g);
+  attr_double(file, "amplitude", p.drive.shape == DriveShape::none ? 0.0 : p.drive.amplitude);
+  attr_double(file, "omega", p.derived.omega);
+  attr_double(file, "period", p.derived.period);
+  attr_double(file, "strength", std::isfinite(p.derived.strength) ? p.derived.strength : kNaN);
+  attr_double(file, "gamma", std::isfinite(p.derived.gamma) ? p.derived.gamma : kNaN);
+  attr_double(file, "transient", p.derived.transient);
+  attr_double(file, "sample_interval", p.derived.sample_interval);
+  attr_string(file, "drive_shape", std::string(to_string(p.drive.shape)));
+
+  {
+    H5 g(make_group(file, "series"), H5Gclose, "create group");
+    const hsize_t k = rec.time().size();
+    dataset(g, "time", rec.time(), {k}, "t_g", "sample times (after the transient)");
+    dataset(g, "z_cm", rec.z_cm(), {k}, "d", "centre of mass height, lab frame (mean floor at z = 0)");
+    dataset(g, "wall_z", rec.wall_z(), {k}, "d", "floor position z_w(t)");
+    dataset(g, "n_below", rec.n_below(), {k}, "particles", "particles with z < z_cm (for rho_g, physics.md 6.6)");
+    const hsize_t G = rec.g_free().size();
+    dataset(g, "n_solid", rec.n_solid(), {k, G}, "particles",
+            "particles with z_cm < z <= cluster top, one column per g_free (for m_s, physics.md 6.6)");
+    dataset(g, "g_free", rec.g_free(), {G}, "d", "free-flight gap criteria of the n_solid columns");
+    std::vector<double> st, sz;
+    for (std::int64_t i : rec.stroboscopic()) st.push_back(rec.time()[static_cast<std::size_t>(i)]), sz.push_back(rec.z_cm()[static_cast<std::size_t>(i)]);
+    dataset(g, "stroboscopic_index", rec.stroboscopic(), {rec.stroboscopic().size()}, "1", "sample indices at t = (n + 1/4) T");
+    dataset(g, "stroboscopic_time", st, {st.size()}, "t_g", "times at the wall's maximum");
+    dataset(g, "stroboscopic_z_cm", sz, {sz.size()}, "d", "z_cm at the wall's maximum");
+  }
+  {
+    H5 g(make_group(file, "profiles"), H5Gclose, "create group");
+    attr_double(g, "samples", samples);
+    attr_double(g, "bin", p.output.profile_bin);
+    write_profile_group(g, "lab", columns(rec.lab(), samples, area), "z", "lab frame");
+    write_profile_group(g, "floor", columns(rec.floor_frame(), samples, area), "z", "floor frame, z - z_w(t)");
+    write_profile_group(g, "centred", columns(rec.centred(), samples, area), "zeta", "centred, z - z_cm(t)");
+  }
+  if (p.output.fields) {
+    H5 g(make_group(file, "fields"), H5Gclose, "create group");
+    const auto nx = static_cast<hsize_t>(rec.field_nx());
+    const hsize_t nz = rec.field().size() / nx;
+    const double h = rec.field_bin(), fs = static_cast<double>(std::max<std::int64_t>(1, rec.field_samples()));
+    std::vector<double> x(nx), z(nz), dens, vx, vz, T;
+    for (hsize_t i = 0; i < nx; ++i) x[i] = (static_cast<double>(i) + 0.5) * h;
+    for (hsize_t i = 0; i < nz; ++i) z[i] = rec.field_z0() + (static_cast<double>(i) + 0.5) * h;
+    for (const observe::FieldBin& b : rec.field()) {
+      const double inv = b.count > 0 ? 1.0 / b.count : kNaN;
+      const double Vx = b.vx * inv, Vy = b.vy * inv, Vz = b.vz * inv;
+      dens.push_back(b.count / (fs * h * h * p.box.ly));
+      vx.push_back(Vx), vz.push_back(Vz);
+      T.push_back((b.v2 * inv - (Vx * Vx + Vy * Vy + Vz * Vz)) / 3.0);
+    }
+    attr_double(g, "samples", fs);
+    attr_double(g, "bin", h);
+    dataset(g, "x", x, {nx}, "d", "bin centres in x");
+    dataset(g, "z", z, {nz}, "d", "bin centres in z (lab frame)");
+    dataset(g, "number_density", dens, {nz, nx}, "d^-3", "averaged over y and the field window; [z][x]");
+    dataset(g, "velocity_x", vx, {nz, nx}, "d/t_g", "mean velocity; [z][x]");
+    dataset(g, "velocity_z", vz, {nz, nx}, "d/t_g", "mean velocity; [z][x]");
+    dataset(g, "temperature", T, {nz, nx}, "m d^2/t_g^2", "(m/3)<|v - V|^2>; [z][x]");
+  }
+}
+
+}  // namespace
+
+void write_outputs(const std::filesystem::path& dir, const Simulation& sim, const observe::Recorder& rec,
+                   double wall_seconds, const std::string& config_toml) {
+  const Params& p = sim.params();
+  const double samples = static_cast<double>(std::max<std::int64_t>(1, rec.samples()));
+  const double area = p.box.lx * p.box.ly;
+  const std::filesystem::path tmp = dir / ".run.h5.tmp";
+  write_hdf5(tmp, sim, rec, config_toml);
+  std::filesystem::rename(tmp, dir / "run.h5");
+  write_file_atomic(dir / "profile_lab.csv", csv(columns(rec.lab(), samples, area), "z", true));
+  write_file_atomic(dir / "profile_floor.csv", csv(columns(rec.floor_frame(), samples, area), "z", true));
+  write_file_atomic(dir / "profile_centred.csv", csv(columns(rec.centred(), samples, area), "zeta", false));
+  nlohmann::json s = summary_json(sim, wall_seconds);
+  write_file_atomic(dir / "summary.json", s.dump(2) + "\n");
+}
+
+void write_checkpoint(const std::filesystem::path& dir, const Simulation& sim, const observe::Recorder& rec,
+                      double wall_seconds, const std::string& config_toml) {
+  BlobWriter payload;
+  payload.put(config_toml);
+  payload.put(wall_seconds);
+  sim.save_state(payload);
+  rec.save(payload);
+  const auto& b = payload.bytes();
+  BlobWriter head;
+  for (char c : kMagic) head.put(c);
+  head.put(kCheckpointVersion);
+  head.put(static_cast<std::uint64_t>(b.size()));
+  head.put(checksum(b.data(), b.size()));
+  std::string all(head.bytes().begin(), head.bytes().end());
+  all.append(b.begin(), b.end());
+  write_file_atomic(dir / "checkpoint.bin", all);
+}
+
+double read_checkpoint(const std::filesystem::path& dir, Simulation& sim, observe::Recorder& rec,
+                       const std::string& config_toml) {
+  const std::filesystem::path path = dir / "checkpoint.bin";
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw CheckpointError(path.string() + ": no checkpoint to resume from");
+  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  constexpr std::size_t head = 8 + 4 + 8 + 8;
+  if (bytes.size() < head || std::memcmp(bytes.data(), kMagic, 8) != 0)
+    throw CheckpointError(path.string() + ": not an lfo checkpoint");
+  BlobReader h(bytes.data() + 8, head - 8);
+  std::uint32_t version = 0;
+  std::uint64_t size = 0, sum = 0;
+  h.get(version), h.get(size), h.get(sum);
+  if (version != kCheckpointVersion)
+    throw CheckpointError(path.string() + ": checkpoint format version " + std::to_string(version) + ", this lfo reads " +
+                          std::to_string(kCheckpointVersion));
+  if (bytes.size() - head != size) throw CheckpointError(path.string() + ": checkpoint truncated (corrupt)");
+  if (checksum(bytes.data() + head, size) != sum) throw CheckpointError(path.string() + ": checksum mismatch (corrupt checkpoint)");
+  try {
+    BlobReader r(bytes.data() + head, size);
+    std::string stored;
+    double wall = 0;
+    r.get(stored);
+    if (stored != config_toml)
+      throw CheckpointError(path.string() + ": the checkpoint belongs to another configuration than " +
+                            (dir / "config.toml").string());
+    r.get(wall);
+    sim.restore_state(r);
+    rec.restore(r);
+    if (!r.done()) throw CheckpointError(path.string() + ": trailing bytes (corrupt checkpoint)");
+    return wall;
+  } catch (const CheckpointError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw CheckpointError(path.string() + ": " + e.what());
+  }
+}
+
+}  // namespace lfo::sim::io

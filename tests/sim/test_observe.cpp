@@ -1,0 +1,247 @@
+// Observers against configurations whose answers are known by hand, the checkpoint round trip,
+// and the HDF5 layout read back (issue: lfo-sim run, "Tests").
+#include <gtest/gtest.h>
+#include <hdf5.h>
+
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+#include <string>
+
+#include "lfo/sim/config.hpp"
+#include "lfo/sim/io/run_folder.hpp"
+#include "lfo/sim/observe/recorder.hpp"
+#include "lfo/sim/simulation.hpp"
+
+using namespace lfo::sim;
+namespace fs = std::filesystem;
+
+namespace {
+
+// A still box: no gravity, no drive, open top; particles placed by hand stay where they are.
+const char* kStill = R"(
+[box]
+lx = 4.0
+ly = 4.0
+[particles]
+n = 4
+[drive]
+shape = "none"
+[gravity]
+g = 0.0
+[run]
+duration = 10.0
+sample_interval = 1.0
+[output]
+profile_bin = 0.25
+g_free = [1.0, 2.5]
+)";
+
+ParticleStates states(const std::vector<Vec3>& r, const std::vector<Vec3>& v = {}) {
+  ParticleStates s;
+  s.r = r;
+  s.v = v.empty() ? std::vector<Vec3>(r.size()) : v;
+  s.w.assign(r.size(), Vec3{});
+  return s;
+}
+
+}  // namespace
+
+TEST(Observers, LatticeAtRestGivesExactPackingFraction) {
+  // Four spheres at rest with centres at z = 5 (one layer): in the bins [4.5, 4.75) and
+  // [5.25, 5.5) each sphere has π∫(a² − u²)du over u ∈ [0.25, 0.5] = π(5/192) of its volume,
+  // in [4.75, 5) and [5, 5.25) π(11/192); φ = 4 V/(lx ly h).
+  const Params p = parse_config(kStill);
+  Simulation sim(p, states({{1, 1, 5}, {3, 1, 5}, {1, 3, 5}, {3, 3, 5}}));
+  observe::Recorder rec(p);
+  for (int k = 0; k < 3; ++k) rec.sample(sim);
+  const auto& bins = rec.lab().bins();
+  double total = 0;
+  for (std::size_t k = 0; k < bins.size(); ++k) {
+    const double lo = rec.lab().edge(k), phi = bins[k].volume / (3 * 16 * 0.25);
+    total += bins[k].volume / 3;
+    const double pi = std::numbers::pi;
+    if (std::fabs(lo - 4.5) < 1e-12 || std::fabs(lo - 5.25) < 1e-12) {
+      EXPECT_NEAR(phi, 4 * pi * 5 / 192 / 4, 1e-14);
+    }
+    if (std::fabs(lo - 4.75) < 1e-12 || std::fabs(lo - 5.0) < 1e-12) {
+      EXPECT_NEAR(phi, 4 * pi * 11 / 192 / 4, 1e-14);
+    }
+  }
+  EXPECT_NEAR(total, 4 * std::numbers::pi / 6, 1e-13) << "all the spheres' volume is binned";
+  // At rest: zero mean velocity and zero temperature in every bin.
+  for (const auto& b : bins) {
+    EXPECT_EQ(b.vx, 0.0);
+    EXPECT_EQ(b.v2, 0.0);
+  }
+}
+
+TEST(Observers, OneMovingParticleHasZeroTemperature) {
+  // T_g = (m/3)⟨|v − V|²⟩ vanishes for a single particle: V is its own velocity.
+  const Params p = parse_config(kStill, std::vector<std::string>{"particles.n=1"});
+  Simulation sim(p, states({{2, 2, 5}}, {{0.3, -0.2, 0.0}}));
+  observe::Recorder rec(p);
+  for (int k = 0; k < 5; ++k) rec.sample(sim);
+  for (const auto& b : rec.lab().bins())
+    if (b.count > 0) {
+      const double Vx = b.vx / b.count, Vy = b.vy / b.count, Vz = b.vz / b.count;
+      EXPECT_NEAR((b.v2 / b.count - (Vx * Vx + Vy * Vy + Vz * Vz)) / 3, 0.0, 1e-16);  // round-off of 0.13 − 0.13
+      EXPECT_NEAR(Vx, 0.3, 1e-15);
+    }
+}
+
+TEST(Observers, ZcmAndTwoPhaseCountsOfAConstructedColumn) {
+  // Heights 1, 2, 3, 4.5, 8: z_cm = 3.7. Below it: 3 particles. Walking up from z_cm: 4.5 is 0.8
+  // above (≤ 1), then a gap of 3.5 > 1 → n_solid(g_free = 1) = 1; with g_free = 2.5 also 1
+  // (3.5 > 2.5). Wall at rest at 0.
+  const Params p = parse_config(kStill, std::vector<std::string>{"particles.n=5", "box.lx=12.0"});
+  Simulation sim(p, states({{1, 2, 1}, {3, 2, 2}, {5, 2, 3}, {7, 2, 4.5}, {9, 2, 8}}));
+  observe::Recorder rec(p);
+  rec.sample(sim);
+  ASSERT_EQ(rec.samples(), 1);
+  EXPECT_NEAR(rec.z_cm()[0], 3.7, 1e-15);
+  EXPECT_EQ(rec.n_below()[0], 3);
+  ASSERT_EQ(rec.n_solid().size(), 2u);
+  EXPECT_EQ(rec.n_solid()[0], 1);
+  EXPECT_EQ(rec.n_solid()[1], 1);
+  EXPECT_EQ(rec.wall_z()[0], 0.0);
+  // The centred profile holds the same particles, shifted by z_cm.
+  double count = 0;
+  for (const auto& b : rec.centred().bins()) count += b.count;
+  EXPECT_EQ(count, 5.0);
+}
+
+TEST(Observers, UniformGasGivesFlatProfiles) {
+  // An elastic gas in a periodic box without gravity: n(z) is flat. With N = 500 over 20 bins
+  // of 1 d and 400 samples the relative scatter per bin is ≈ √(20/(500·400·τ_c/Δt)) ≲ 3%; 10%
+  // catches any systematic slope.
+  const Params p = parse_config(
+      "[box]\nlx=10.0\nly=10.0\nlz=20.0\nx='periodic'\ny='periodic'\nz='periodic'\n[particles]\nn=500\nrough=false\n"
+      "[drive]\nshape='none'\n[gravity]\ng=0.0\n[collision]\nnormal_restitution=1.0\nfriction=0.0\n"
+      "[run]\ntransient=10.0\nduration=40.0\nsample_interval=0.1\n[output]\nprofile_bin=1.0\n");
+  Simulation sim(p);
+  observe::Recorder rec(p);
+  sim.on_sample([&](const Simulation& s) { rec.sample(s); });
+  sim.run();
+  const double expect = 500.0 / 20.0 * static_cast<double>(rec.samples());
+  int checked = 0;
+  for (std::size_t k = 0; k < rec.lab().bins().size(); ++k) {
+    const double lo = rec.lab().edge(k);
+    if (lo < 0 || lo >= 20) continue;
+    EXPECT_NEAR(rec.lab().bins()[k].count / expect, 1.0, 0.1) << "bin at " << lo;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 20);
+}
+
+TEST(Checkpoint, RoundTripContinuesBitForBit) {
+  // Save engine and recorder mid-run, restore into fresh objects, continue both: same bits.
+  const Params p = default_config(std::vector<std::string>{"run.periods=60", "run.transient_periods=10"});
+  Simulation a(p);
+  observe::Recorder ra(p);
+  a.on_sample([&](const Simulation& s) { ra.sample(s); });
+  a.advance_to(0.5 * p.derived.t_end);
+  io::BlobWriter w;
+  a.save_state(w);
+  ra.save(w);
+  Simulation b(p);
+  observe::Recorder rb(p);
+  io::BlobReader r(w.bytes().data(), w.bytes().size());
+  b.restore_state(r);
+  rb.restore(r);
+  EXPECT_TRUE(r.done());
+  b.on_sample([&](const Simulation& s) { rb.sample(s); });
+  a.run();
+  b.run();
+  EXPECT_EQ(a.statistics().events, b.statistics().events);
+  ASSERT_EQ(ra.z_cm().size(), rb.z_cm().size());
+  for (std::size_t k = 0; k < ra.z_cm().size(); ++k) ASSERT_EQ(ra.z_cm()[k], rb.z_cm()[k]) << k;
+  for (std::size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a.position(i), b.position(i));
+}
+
+TEST(RunFolder, Hdf5LayoutReadsBack) {
+  const Params p = default_config(std::vector<std::string>{"run.periods=20", "run.transient_periods=5"});
+  Simulation sim(p);
+  observe::Recorder rec(p);
+  sim.on_sample([&](const Simulation& s) { rec.sample(s); });
+  sim.run();
+  const fs::path dir = fs::path(LFO_BINARY_DIR) / "tests" / "observe_hdf5";
+  fs::create_directories(dir);
+  io::write_outputs(dir, sim, rec, 1.0, to_toml(p));
+  for (const char* f : {"run.h5", "summary.json", "profile_lab.csv", "profile_floor.csv", "profile_centred.csv"})
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
+  const hid_t file = H5Fopen((dir / "run.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  auto length = [&](const char* name) {
+    const hid_t ds = H5Dopen2(file, name, H5P_DEFAULT);
+    if (ds < 0) return hsize_t{0};
+    const hid_t sp = H5Dget_space(ds);
+    hsize_t dims[2] = {0, 0};
+    H5Sget_simple_extent_dims(sp, dims, nullptr);
+    H5Sclose(sp);
+    H5Dclose(ds);
+    return dims[0];
+  };
+  // 20 periods sampled every 0.05 T: 400 samples; every 20th at the wall's maximum.
+  EXPECT_EQ(length("/series/time"), 400u);
+  EXPECT_EQ(length("/series/z_cm"), 400u);
+  EXPECT_EQ(length("/series/n_solid"), 400u);
+  EXPECT_EQ(length("/series/stroboscopic_time"), 20u);
+  EXPECT_GT(length("/profiles/lab/packing_fraction"), 40u);
+  EXPECT_GT(length("/profiles/centred/number_density"), 10u);
+  EXPECT_GT(length("/fields/number_density"), 10u);
+  // Units are attributes of each dataset.
+  const hid_t ds = H5Dopen2(file, "/series/z_cm", H5P_DEFAULT);
+  EXPECT_GT(H5Aexists(ds, "units"), 0);
+  H5Dclose(ds);
+  // Reading z_cm back gives the recorder's series.
+  std::vector<double> z(400);
+  const hid_t zs = H5Dopen2(file, "/series/z_cm", H5P_DEFAULT);
+  H5Dread(zs, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, z.data());
+  H5Dclose(zs);
+  H5Fclose(file);
+  for (std::size_t k = 0; k < 400; ++k) ASSERT_EQ(z[k], rec.z_cm()[k]);
+}
+
+TEST(RunFolder, CorruptCheckpointIsRefusedWithAClearMessage) {
+  const Params p = default_config(std::vector<std::string>{"run.periods=20", "run.transient_periods=5"});
+  Simulation sim(p);
+  observe::Recorder rec(p);
+  sim.advance_to(1.0);
+  const fs::path dir = fs::path(LFO_BINARY_DIR) / "tests" / "observe_ckpt";
+  fs::create_directories(dir);
+  io::write_checkpoint(dir, sim, rec, 0.0, to_toml(p));
+  Simulation s2(p);
+  observe::Recorder r2(p);
+  EXPECT_NO_THROW(io::read_checkpoint(dir, s2, r2, to_toml(p)));
+  EXPECT_EQ(s2.time(), sim.time());
+  // Another configuration: refused.
+  const Params q = default_config(std::vector<std::string>{"run.periods=21", "run.transient_periods=5"});
+  Simulation s3(q);
+  observe::Recorder r3(q);
+  try {
+    io::read_checkpoint(dir, s3, r3, to_toml(q));
+    FAIL() << "a checkpoint of another config was accepted";
+  } catch (const io::CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find("another configuration"), std::string::npos) << e.what();
+  }
+  // One flipped byte: the checksum catches it.
+  {
+    std::FILE* f = std::fopen((dir / "checkpoint.bin").c_str(), "r+b");
+    ASSERT_NE(f, nullptr);
+    std::fseek(f, 4000, SEEK_SET);
+    const int c = std::fgetc(f);
+    std::fseek(f, 4000, SEEK_SET);
+    std::fputc(c ^ 0x5a, f);
+    std::fclose(f);
+  }
+  try {
+    io::read_checkpoint(dir, s2, r2, to_toml(p));
+    FAIL() << "a corrupt checkpoint was accepted";
+  } catch (const io::CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find("checksum mismatch"), std::string::npos) << e.what();
+  }
+  // Truncated: refused too.
+  fs::resize_file(dir / "checkpoint.bin", 100);
+  EXPECT_THROW(io::read_checkpoint(dir, s2, r2, to_toml(p)), io::CheckpointError);
+}
