@@ -1,11 +1,18 @@
 # libmodel: two-phase inputs, the models, their ODEs, spectra and fits (namespace lfo::model).
 # It never includes or links libsim: its input is data (run folders or in-memory series).
 add_library(lfo_model
+  src/fits.cpp
   src/models.cpp
+  src/ode.cpp
+  src/run_data.cpp
+  src/spectrum.cpp
+  src/twophase.cpp
 )
 add_library(lfo::model ALIAS lfo_model)
 set_target_properties(lfo_model PROPERTIES EXPORT_NAME model OUTPUT_NAME lfo_model)
 target_include_directories(lfo_model PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(lfo_model PUBLIC cxx_std_20)
-target_link_libraries(lfo_model PRIVATE $<BUILD_INTERFACE:lfo_warnings>)
+target_link_libraries(lfo_model
+  PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared GSL::gsl PkgConfig::FFTW3 HDF5::HDF5
+          $<BUILD_INTERFACE:lfo_warnings>)

@@ -19,6 +19,8 @@ lfo_add_test(test_sim_config SOURCES sim/test_config.cpp LIBS lfo::sim)
 lfo_add_test(test_sim_drive SOURCES sim/test_drive.cpp LIBS lfo::sim)
 lfo_add_test(test_sim_lattice SOURCES sim/test_lattice.cpp LIBS lfo::sim)
 lfo_add_test(test_model_models SOURCES model/test_models.cpp LIBS lfo::model)
+lfo_add_test(test_model_spectrum SOURCES model/test_spectrum.cpp LIBS lfo::model)
+lfo_add_test(test_model_ode SOURCES model/test_ode.cpp LIBS lfo::model Boost::headers)
 
 # The command-line tools: exit codes and one-line errors.
 if(LFO_BUILD_TOOLS)
@@ -29,6 +31,8 @@ if(LFO_BUILD_TOOLS)
   add_test(NAME cli.kill_resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/kill_resume.sh $<TARGET_FILE:lfo-sim>
            ${CMAKE_CURRENT_BINARY_DIR}/kill_resume_work)
   set_tests_properties(cli.kill_resume PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+  add_test(NAME cli.model COMMAND ${CMAKE_COMMAND} -DMODEL=$<TARGET_FILE:lfo-model> -DSIM=$<TARGET_FILE:lfo-sim>
+           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/model_cli_work -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/model_cli.cmake)
   add_test(NAME cli.exit_codes COMMAND ${CMAKE_COMMAND} -DLFO_SIM=$<TARGET_FILE:lfo-sim>
            -DSRC=${PROJECT_SOURCE_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_work
            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/exit_codes.cmake)

@@ -2,3 +2,7 @@
 add_executable(lfo-sim lfo-sim/main.cpp)
 target_link_libraries(lfo-sim PRIVATE lfo::sim CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads lfo_warnings)
 install(TARGETS lfo-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+add_executable(lfo-model lfo-model/main.cpp)
+target_link_libraries(lfo-model PRIVATE lfo::model CLI11::CLI11 nlohmann_json::nlohmann_json lfo_warnings)
+install(TARGETS lfo-model RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

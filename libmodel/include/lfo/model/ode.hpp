@@ -1,0 +1,54 @@
+// The models' equations as ODEs, integrated with SUNDIALS CVODE (physics.md §7.1, §7.3).
+// A right-hand side is a plain callable (t, y, dydt), so the same equation is integrated by
+// CVODE here and by Boost.Odeint in the tests.
+#pragma once
+
+#include <functional>
+#include <vector>
+
+#include "lfo/model/models.hpp"
+#include "lfo/model/spectrum.hpp"
+
+namespace lfo::model {
+
+using Rhs = std::function<void(double t, const double* y, double* dydt)>;
+
+struct OdeOptions {
+  double rtol = 1e-10;  ///< CVODE relative tolerance
+  double atol = 1e-12;  ///< absolute tolerance
+  long max_steps = 1000000;  ///< internal steps between two outputs
+};
+
+/// Integrates y' = f(t, y) from (t0, y0) and returns y at t0 + k dt, k = 0 … n−1 (rows of
+/// y.size() values). CVODE (Adams–Moulton, Newton with a dense solver); every SUNDIALS object is
+/// owned by RAII and every return flag checked (std::runtime_error with the solver's message).
+/// `stop(t, y)` may end the integration early (the rows so far are returned).
+std::vector<std::vector<double>> integrate_cvode(const Rhs& f, std::vector<double> y0, double t0, double dt, std::size_t n,
+                                                 const OdeOptions& opt = {},
+                                                 const std::function<bool(double, const double*)>& stop = {});
+
+/// The full pre-approximation equation as an ODE (physics.md §7.3) [PAPER equation, closure
+/// PROPOSAL: linear velocity profile w̄_g = (b' + ξ')/2], with b(t) = A sin ωt:
+///   ξ'' = [ (ρ_g/2)(ξ'² + b'²) − (ρ_g/2)(ξ − b) b'' + F_s(t) + g(F − m_s) − g ρ_g (ξ − q_b b) ]
+///         / [ m_s + (ρ_g/2)(ξ − b) ]
+/// paper-literal: F_s = (g ρ_g/2) S (3 cos 2ωt + 1), q_b = 0; sign-corrected (§7.4):
+/// F_s = (g ρ_g/2) S (cos 2ωt − 1), q_b = 1. F = M/η (particles per d²).
+struct FullEquation {
+  double rho_g = 0, m_s = 0, F = 0, A = 0, omega = 0, g = 1.0;
+  bool sign_corrected = false;
+  void rhs(double t, const double* y, double* dydt) const;
+  /// The S-free equilibrium ξ_eq = (F − m_s)/ρ_g (§7.4 item 5).
+  double equilibrium() const { return (F - m_s) / rho_g; }
+};
+
+/// ω₀ of an integrated model: the LFO peak of the spectrum of ξ(t), sampled like the simulation
+/// (Δt = T/20, after `transient_periods`, over `periods`).
+struct OdePrediction {
+  double omega0 = 0.0;  ///< [rad/t_g]
+  Spectrum spectrum;
+  bool completed = true;  ///< false if the integration stopped early (ξ ≤ b for the full equation)
+};
+OdePrediction omega0_ode(const ForcedOscillator& f, double xi0, double periods = 2000, double transient_periods = 100);
+OdePrediction omega0_ode(const FullEquation& e, double periods = 2000, double transient_periods = 100);
+
+}  // namespace lfo::model

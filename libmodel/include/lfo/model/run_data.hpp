@@ -1,0 +1,33 @@
+// Reading a run folder written by lfo-sim (docs/file-formats.md) without libsim: the HDF5 file is
+// the interface. Analysis codes may instead fill RunData in memory.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "lfo/model/spectrum.hpp"
+#include "lfo/model/twophase.hpp"
+
+namespace lfo::model {
+
+struct RunData {
+  std::filesystem::path dir;
+  std::string config;        ///< the run's resolved config (TOML text)
+  std::string ensemble_key;  ///< config without its seed line: runs with equal keys form an ensemble
+  double n = 0, lx = 0, ly = 0, g = 1, amplitude = 0, omega = 0, period = 0, strength = 0, gamma = 0;
+  double sample_interval = 0;
+  TimeSeries z_cm;                 ///< z_cm(t) after the transient
+  std::vector<double> wall_z;
+  std::vector<double> n_below;
+  std::vector<std::vector<double>> n_solid;  ///< per g_free
+  std::vector<double> g_free;
+  BinnedProfile centred;           ///< ρ*(ζ), number density
+
+  TwoPhaseInput two_phase_input() const;
+};
+
+/// Reads DIR/run.h5; throws InputError naming the file and what is missing or malformed.
+RunData read_run(const std::filesystem::path& dir);
+
+}  // namespace lfo::model

@@ -1,0 +1,69 @@
+// Power spectra of z_cm(t) and the LFO peak (physics.md §6.2–6.4).
+//
+// Units: frequencies are angular, in rad/t_g (the models' unit), with the drive frequency ω given
+// so that ω₀/ω and f₀ = ω₀/2π can be reported too. PSD in d² t_g (one-sided, see Spectrum).
+// Input: a uniformly sampled series (TimeSeries).
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+namespace lfo::model {
+
+/// A uniformly sampled series: values[k] at t0 + k dt.
+struct TimeSeries {
+  std::vector<double> values;
+  double dt = 1.0;  ///< sampling interval [t_g]
+  double t0 = 0.0;
+};
+
+/// One-sided power spectral density on the DFT grid ω_j = 2πj/(K Δt), 0 < j < K/2:
+/// P_j = (2Δt/K)|Z_j|², Z_j = Σ_k δz_k e^{−2πijk/K}, δz = z − mean(z) (physics.md §6.2).
+struct Spectrum {
+  std::vector<double> omega;  ///< [rad/t_g]
+  std::vector<double> psd;    ///< [d² t_g]
+  std::size_t length = 0;     ///< K, the series length
+  double dt = 1.0;            ///< sampling interval [t_g]
+  double domega() const { return omega.size() > 1 ? omega[1] - omega[0] : 0.0; }
+};
+
+/// The PSD of a series (FFTW, any length). Throws InputError (models.hpp) for fewer than 16
+/// samples or a non-finite value.
+Spectrum power_spectrum(const TimeSeries& z);
+
+/// The ensemble average (1/R) Σ P^(r) of spectra on the same grid.
+Spectrum average(const std::vector<Spectrum>& spectra);
+
+/// Log-binned smoothing [PROPOSAL, physics.md §6.2]: `bins_per_decade` bins, bins holding fewer
+/// than `min_points` DFT bins merged with the next; the DFT bins within ±`exclude_bins` of the
+/// drive line ω and its harmonics nω are left out (omega_drive ≤ 0: none excluded).
+struct Smoothed {
+  std::vector<double> omega;  ///< mean ω of the DFT bins in the log bin
+  std::vector<double> psd;    ///< their mean PSD
+};
+Smoothed log_bin(const Spectrum& s, double omega_drive, int bins_per_decade = 30, int min_points = 3, int exclude_bins = 3);
+
+/// The broad LFO peak (physics.md §6.2, §6.3, §6.4).
+struct LfoPeak {
+  double omega0 = 0.0;       ///< ω₀ at the maximum of the smoothed spectrum in [10 Δω, 0.5 ω] [rad/t_g]
+  double peak_psd = 0.0;     ///< P̄_s(ω₀)
+  double low_psd = 0.0;      ///< P_low: mean of the smoothed spectrum over [10 Δω, ω₀/5] (NaN: window empty, series too short)
+  double I0 = 0.0;           ///< P̄_s(ω₀)/P_low − 1 [PROPOSAL §6.3] (NaN without P_low)
+  double I0_log = 0.0;       ///< log10(P̄_s(ω₀)/P_low)
+  double plateau_slope = 0.0;  ///< log-log slope over the P_low window
+  bool plateau_ok = false;   ///< |slope| < 0.3
+  // Damped-oscillator fit P = P_L ω_n⁴/((ω_n² − ω²)² + γ² ω²) over the same window [PROPOSAL].
+  double fit_omega_n = 0.0, fit_gamma = 0.0, fit_PL = 0.0;
+  double fit_peak = 0.0;     ///< sqrt(ω_n² − γ²/2), the fitted peak [rad/t_g]
+  bool fit_ok = false;
+};
+
+/// Finds the LFO peak of a spectrum driven at omega_drive (rad/t_g). Throws InputError when the
+/// window [10 Δω, 0.5 ω] holds no smoothed point.
+LfoPeak find_peak(const Spectrum& s, double omega_drive, int bins_per_decade = 30);
+
+/// Population standard deviation (A₀ = σ(z_cm), physics.md §6.4) and mean.
+double mean(const std::vector<double>& x);
+double population_std(const std::vector<double>& x);
+
+}  // namespace lfo::model

@@ -1,0 +1,173 @@
+#include "lfo/model/ode.hpp"
+
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include <cmath>
+#include <memory>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+namespace lfo::model {
+namespace {
+
+void check(int flag, const char* call) {
+  if (flag < 0) {
+    const char* name = CVodeGetReturnFlagName(flag);
+    std::string msg = std::string("CVODE: ") + call + " failed: " + (name ? name : "unknown flag");
+    throw std::runtime_error(msg);
+  }
+}
+
+// RAII owners of the SUNDIALS resources.
+struct Context {
+  SUNContext ctx = nullptr;
+  Context() { check(SUNContext_Create(nullptr, &ctx), "SUNContext_Create"); }
+  ~Context() { SUNContext_Free(&ctx); }
+  Context(const Context&) = delete;
+  Context& operator=(const Context&) = delete;
+};
+struct Vector {
+  N_Vector v;
+  Vector(std::size_t n, SUNContext ctx) : v(N_VNew_Serial(static_cast<sunindextype>(n), ctx)) {
+    if (!v) throw std::runtime_error("CVODE: N_VNew_Serial failed");
+  }
+  ~Vector() { N_VDestroy(v); }
+  Vector(const Vector&) = delete;
+  Vector& operator=(const Vector&) = delete;
+};
+struct Matrix {
+  SUNMatrix m;
+  Matrix(std::size_t n, SUNContext ctx) : m(SUNDenseMatrix(static_cast<sunindextype>(n), static_cast<sunindextype>(n), ctx)) {
+    if (!m) throw std::runtime_error("CVODE: SUNDenseMatrix failed");
+  }
+  ~Matrix() { SUNMatDestroy(m); }
+  Matrix(const Matrix&) = delete;
+  Matrix& operator=(const Matrix&) = delete;
+};
+struct Solver {
+  SUNLinearSolver s;
+  Solver(N_Vector y, SUNMatrix A, SUNContext ctx) : s(SUNLinSol_Dense(y, A, ctx)) {
+    if (!s) throw std::runtime_error("CVODE: SUNLinSol_Dense failed");
+  }
+  ~Solver() { SUNLinSolFree(s); }
+  Solver(const Solver&) = delete;
+  Solver& operator=(const Solver&) = delete;
+};
+struct Memory {
+  void* mem;
+  Memory(SUNContext ctx) : mem(CVodeCreate(CV_ADAMS, ctx)) {
+    if (!mem) throw std::runtime_error("CVODE: CVodeCreate failed");
+  }
+  ~Memory() { CVodeFree(&mem); }
+  Memory(const Memory&) = delete;
+  Memory& operator=(const Memory&) = delete;
+};
+
+int rhs_trampoline(realtype t, N_Vector y, N_Vector ydot, void* user) {
+  try {
+    (*static_cast<const Rhs*>(user))(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+    for (sunindextype i = 0; i < N_VGetLength(ydot); ++i)
+      if (!std::isfinite(N_VGetArrayPointer(ydot)[i])) return 1;  // recoverable: CVODE retries a smaller step
+    return 0;
+  } catch (...) {
+    return -1;
+  }
+}
+
+}  // namespace
+
+std::vector<std::vector<double>> integrate_cvode(const Rhs& f, std::vector<double> y0, double t0, double dt, std::size_t n,
+                                                 const OdeOptions& opt, const std::function<bool(double, const double*)>& stop) {
+  if (y0.empty() || !(dt > 0)) throw InputError("integrate_cvode: need a state and dt > 0");
+  Context ctx;
+  Vector y(y0.size(), ctx.ctx);
+  for (std::size_t i = 0; i < y0.size(); ++i) N_VGetArrayPointer(y.v)[i] = y0[i];
+  Memory cv(ctx.ctx);
+  check(CVodeInit(cv.mem, rhs_trampoline, t0, y.v), "CVodeInit");
+  check(CVodeSStolerances(cv.mem, opt.rtol, opt.atol), "CVodeSStolerances");  // tolerances stated in OdeOptions
+  check(CVodeSetUserData(cv.mem, const_cast<Rhs*>(&f)), "CVodeSetUserData");
+  check(CVodeSetMaxNumSteps(cv.mem, opt.max_steps), "CVodeSetMaxNumSteps");
+  Matrix A(y0.size(), ctx.ctx);
+  Solver ls(y.v, A.m, ctx.ctx);
+  check(CVodeSetLinearSolver(cv.mem, ls.s, A.m), "CVodeSetLinearSolver");
+  std::vector<std::vector<double>> out;
+  out.reserve(n);
+  out.push_back(y0);
+  double t = t0;
+  for (std::size_t k = 1; k < n; ++k) {
+    const double tout = t0 + static_cast<double>(k) * dt;
+    check(CVode(cv.mem, tout, y.v, &t, CV_NORMAL), "CVode");
+    const double* p = N_VGetArrayPointer(y.v);
+    out.emplace_back(p, p + y0.size());
+    if (stop && stop(t, p)) break;
+  }
+  return out;
+}
+
+void FullEquation::rhs(double t, const double* y, double* dydt) const {
+  // physics.md §7.3.
+  const double b = A * std::sin(omega * t), db = A * omega * std::cos(omega * t), ddb = -A * omega * omega * std::sin(omega * t);
+  const double S = A * A * omega * omega;
+  const double c2 = std::cos(2.0 * omega * t);
+  const double Fs = sign_corrected ? 0.5 * g * rho_g * S * (c2 - 1.0) : 0.5 * g * rho_g * S * (3.0 * c2 + 1.0);
+  const double qb = sign_corrected ? 1.0 : 0.0;
+  const double num = 0.5 * rho_g * (y[1] * y[1] + db * db) - 0.5 * rho_g * (y[0] - b) * ddb + Fs + g * (F - m_s) -
+                     g * rho_g * (y[0] - qb * b);
+  dydt[0] = y[1];
+  dydt[1] = num / (m_s + 0.5 * rho_g * (y[0] - b));
+}
+
+namespace {
+OdePrediction predict_from(const Rhs& f, std::vector<double> y0, double omega, double periods, double transient,
+                           const std::function<bool(double, const double*)>& stop) {
+  const double T = 2 * std::numbers::pi / omega, dt = T / 20;
+  const auto n_tr = static_cast<std::size_t>(transient * 20), n = static_cast<std::size_t>(periods * 20);
+  const auto rows = integrate_cvode(f, std::move(y0), 0.0, dt, n_tr + n, {}, stop);
+  OdePrediction out;
+  out.completed = rows.size() == n_tr + n;
+  TimeSeries xi;
+  xi.dt = dt;
+  for (std::size_t k = n_tr; k < rows.size(); ++k) xi.values.push_back(rows[k][0]);
+  if (xi.values.size() < 16) {
+    out.completed = false;
+    return out;
+  }
+  out.spectrum = power_spectrum(xi);
+  // An undamped model's spectrum is a line: take the largest DFT bin in the LFO window
+  // [10 Δω, ω/2] and refine it by a parabola through log P of its neighbours.
+  const Spectrum& s = out.spectrum;
+  const double lo = 10 * s.domega(), hi = 0.5 * omega;
+  std::size_t best = 0;
+  bool found = false;
+  for (std::size_t j = 0; j < s.omega.size(); ++j)
+    if (s.omega[j] >= lo && s.omega[j] <= hi && (!found || s.psd[j] > s.psd[best])) best = j, found = true;
+  if (!found) throw InputError("model spectrum has no point in the LFO window [10 Δω, ω/2]");
+  double w0 = s.omega[best];
+  if (best > 0 && best + 1 < s.psd.size() && s.psd[best - 1] > 0 && s.psd[best + 1] > 0) {
+    const double a = std::log(s.psd[best - 1]), b = std::log(s.psd[best]), c = std::log(s.psd[best + 1]);
+    const double den = a - 2 * b + c;
+    if (den < 0) w0 += 0.5 * (a - c) / den * s.domega();
+  }
+  out.omega0 = w0;
+  return out;
+}
+}  // namespace
+
+OdePrediction omega0_ode(const ForcedOscillator& f, double xi0, double periods, double transient_periods) {
+  const Rhs rhs = [&f](double t, const double* y, double* dy) { f.rhs(t, y, dy); };
+  return predict_from(rhs, {xi0, 0.0}, f.omega, periods, transient_periods, {});
+}
+
+OdePrediction omega0_ode(const FullEquation& e, double periods, double transient_periods) {
+  const Rhs rhs = [&e](double t, const double* y, double* dy) { e.rhs(t, y, dy); };
+  // Stop when the interface reaches the plate (the denominator's sign is lost), §7.3.
+  const auto stop = [&e](double t, const double* y) { return y[0] - e.A * std::sin(e.omega * t) <= 0.0; };
+  return predict_from(rhs, {e.equilibrium(), 0.0}, e.omega, periods, transient_periods, stop);
+}
+
+}  // namespace lfo::model

@@ -1,0 +1,137 @@
+#include "lfo/model/run_data.hpp"
+
+#include <hdf5.h>
+
+#include <cmath>
+#include <sstream>
+
+#include "lfo/model/models.hpp"
+
+namespace lfo::model {
+namespace {
+
+struct File {
+  hid_t id;
+  explicit File(const std::string& path) {
+    H5E_BEGIN_TRY { id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT); }
+    H5E_END_TRY;
+  }
+  ~File() {
+    if (id >= 0) H5Fclose(id);
+  }
+  File(const File&) = delete;
+  File& operator=(const File&) = delete;
+};
+
+std::vector<double> read_doubles(hid_t file, const std::string& name, const std::string& where, std::vector<hsize_t>* dims = nullptr) {
+  hid_t ds;
+  H5E_BEGIN_TRY { ds = H5Dopen2(file, name.c_str(), H5P_DEFAULT); }
+  H5E_END_TRY;
+  if (ds < 0) throw InputError(where + ": malformed run file: no dataset " + name);
+  const hid_t sp = H5Dget_space(ds);
+  const int rank = H5Sget_simple_extent_ndims(sp);
+  std::vector<hsize_t> d(static_cast<std::size_t>(std::max(rank, 1)), 1);
+  if (rank > 0) H5Sget_simple_extent_dims(sp, d.data(), nullptr);
+  H5Sclose(sp);
+  hsize_t total = 1;
+  for (hsize_t x : d) total *= x;
+  std::vector<double> out(total);
+  herr_t st = 0;
+  if (total > 0) st = H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data());
+  H5Dclose(ds);
+  if (st < 0) throw InputError(where + ": cannot read " + name);
+  if (dims) *dims = d;
+  return out;
+}
+
+double read_attr(hid_t file, const char* name, const std::string& where) {
+  if (H5Aexists(file, name) <= 0) throw InputError(where + ": malformed run file: no attribute " + name);
+  const hid_t a = H5Aopen(file, name, H5P_DEFAULT);
+  double v = 0;
+  const herr_t st = H5Aread(a, H5T_NATIVE_DOUBLE, &v);
+  H5Aclose(a);
+  if (st < 0) throw InputError(where + ": cannot read attribute " + name);
+  return v;
+}
+
+std::string read_string_attr(hid_t file, const char* name) {
+  if (H5Aexists(file, name) <= 0) return {};
+  const hid_t a = H5Aopen(file, name, H5P_DEFAULT);
+  const hid_t t = H5Aget_type(a);
+  std::string out;
+  if (H5Tis_variable_str(t) > 0) {
+    char* s = nullptr;
+    if (H5Aread(a, t, &s) >= 0 && s) {
+      out = s;
+      H5free_memory(s);
+    }
+  }
+  H5Tclose(t);
+  H5Aclose(a);
+  return out;
+}
+
+}  // namespace
+
+TwoPhaseInput RunData::two_phase_input() const {
+  TwoPhaseInput in;
+  in.z_cm = z_cm.values;
+  in.wall_z = wall_z;
+  in.n_below = n_below;
+  in.n_solid = n_solid;
+  in.g_free = g_free;
+  in.base_area = lx * ly;
+  in.particles = n;
+  in.centred = centred;
+  return in;
+}
+
+RunData read_run(const std::filesystem::path& dir) {
+  const std::filesystem::path path = dir / "run.h5";
+  const std::string where = path.string();
+  if (!std::filesystem::is_directory(dir)) throw InputError(dir.string() + ": no such run folder");
+  if (!std::filesystem::exists(path)) throw InputError(where + ": missing (is the run finished? lfo-sim resume continues it)");
+  File f(where);
+  if (f.id < 0) throw InputError(where + ": not an HDF5 file");
+  RunData r;
+  r.dir = dir;
+  r.config = read_string_attr(f.id, "config");
+  std::istringstream cfg(r.config);
+  for (std::string line; std::getline(cfg, line);)
+    if (line.rfind("seed =", 0) != 0) r.ensemble_key += line + "\n";
+  r.n = read_attr(f.id, "n", where);
+  r.lx = read_attr(f.id, "lx", where);
+  r.ly = read_attr(f.id, "ly", where);
+  r.g = read_attr(f.id, "g", where);
+  r.amplitude = read_attr(f.id, "amplitude", where);
+  r.omega = read_attr(f.id, "omega", where);
+  r.period = read_attr(f.id, "period", where);
+  r.strength = read_attr(f.id, "strength", where);
+  r.gamma = read_attr(f.id, "gamma", where);
+  r.sample_interval = read_attr(f.id, "sample_interval", where);
+  const std::vector<double> t = read_doubles(f.id, "/series/time", where);
+  r.z_cm.values = read_doubles(f.id, "/series/z_cm", where);
+  r.z_cm.dt = r.sample_interval;
+  r.z_cm.t0 = t.empty() ? 0.0 : t.front();
+  r.wall_z = read_doubles(f.id, "/series/wall_z", where);
+  r.n_below = read_doubles(f.id, "/series/n_below", where);
+  std::vector<hsize_t> dims;
+  const std::vector<double> solid = read_doubles(f.id, "/series/n_solid", where, &dims);
+  r.g_free = read_doubles(f.id, "/series/g_free", where);
+  const std::size_t K = r.z_cm.values.size(), G = r.g_free.size();
+  if (r.wall_z.size() != K || r.n_below.size() != K || solid.size() != K * G)
+    throw InputError(where + ": malformed run file: series of different lengths");
+  r.n_solid.assign(G, std::vector<double>(K));
+  for (std::size_t k = 0; k < K; ++k)
+    for (std::size_t g = 0; g < G; ++g) r.n_solid[g][k] = solid[k * G + g];
+  r.centred.centre = read_doubles(f.id, "/profiles/centred/zeta", where);
+  r.centred.value = read_doubles(f.id, "/profiles/centred/number_density", where);
+  r.centred.bin = r.centred.centre.size() > 1 ? r.centred.centre[1] - r.centred.centre[0] : 0.0;
+  for (std::size_t k = 0; k < K; ++k)
+    if (!std::isfinite(r.z_cm.values[k])) throw InputError(where + ": z_cm[" + std::to_string(k) + "] is NaN or infinite");
+  if (!(r.n > 0) || !(r.lx > 0) || !(r.ly > 0)) throw InputError(where + ": n, lx, ly must be > 0");
+  if (!(r.sample_interval > 0)) throw InputError(where + ": sample_interval must be > 0");
+  return r;
+}
+
+}  // namespace lfo::model
