@@ -260,6 +260,40 @@ void Simulation::cell_remove(std::uint32_t i) {
   if (nx >= 0) prev_[nx] = pv;
 }
 
+template <class F>
+void Simulation::for_each_neighbour_cell(std::int32_t cx, std::int32_t cy, std::int32_t cz, F&& f) const {
+  // Wraps a periodic axis (with the image shift) and skips cells beyond a wall or the top layer.
+  auto wrap = [](std::int32_t c, std::int32_t n, bool periodic, double L, double& shift) {
+    shift = 0.0;
+    if (!periodic) return (c < 0 || c >= n) ? -1 : c;
+    if (c < 0) {
+      shift = -L;
+      return c + n;
+    }
+    if (c >= n) {
+      shift = L;
+      return c - n;
+    }
+    return c;
+  };
+  for (std::int32_t dz = -1; dz <= 1; ++dz) {
+    double sz;
+    const std::int32_t z = wrap(cz + dz, nz_, pz_, Lz_, sz);
+    if (z < 0) continue;
+    for (std::int32_t dy = -1; dy <= 1; ++dy) {
+      double sy;
+      const std::int32_t y = wrap(cy + dy, ny_, py_, Ly_, sy);
+      if (y < 0) continue;
+      for (std::int32_t dx = -1; dx <= 1; ++dx) {
+        double sx;
+        const std::int32_t x = wrap(cx + dx, nx_, px_, Lx_, sx);
+        if (x < 0) continue;
+        f(cell_index(x, y, z), sx, sy, sz);
+      }
+    }
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Views
 // ---------------------------------------------------------------------------------------------
@@ -379,43 +413,15 @@ void Simulation::predict(std::uint32_t i) {
     }
   } else {
     // The 27 surrounding cells (fewer at walls); periodic images from the cell offset.
-    for (std::int32_t dz = -1; dz <= 1; ++dz) {
-      std::int32_t z = cz + dz;
-      double sz = 0.0;
-      if (pz_) {
-        if (z < 0) z += nz_, sz = -Lz_;
-        else if (z >= nz_) z -= nz_, sz = Lz_;
-      } else if (z < 0 || z >= nz_) {
-        continue;
+    for_each_neighbour_cell(cx, cy, cz, [&](std::uint32_t cell, double sx, double sy, double sz) {
+      for (std::int32_t j = head_[cell]; j >= 0; j = next_[j]) {
+        if (static_cast<std::uint32_t>(j) == i) continue;
+        const Kinematics& kj = k_[j];
+        const double tau_j = now_ - kj.t;
+        const Vec3 rj = flight_position(kj.r, kj.v, tau_j, g_);
+        consider(j, Vec3{ri.x - rj.x - sx, ri.y - rj.y - sy, ri.z - rj.z - sz}, vi - flight_velocity(kj.v, tau_j, g_));
       }
-      for (std::int32_t dy = -1; dy <= 1; ++dy) {
-        std::int32_t y = cy + dy;
-        double sy = 0.0;
-        if (py_) {
-          if (y < 0) y += ny_, sy = -Ly_;
-          else if (y >= ny_) y -= ny_, sy = Ly_;
-        } else if (y < 0 || y >= ny_) {
-          continue;
-        }
-        for (std::int32_t dx = -1; dx <= 1; ++dx) {
-          std::int32_t x = cx + dx;
-          double sx = 0.0;
-          if (px_) {
-            if (x < 0) x += nx_, sx = -Lx_;
-            else if (x >= nx_) x -= nx_, sx = Lx_;
-          } else if (x < 0 || x >= nx_) {
-            continue;
-          }
-          for (std::int32_t j = head_[cell_index(x, y, z)]; j >= 0; j = next_[j]) {
-            if (static_cast<std::uint32_t>(j) == i) continue;
-            const Kinematics& kj = k_[j];
-            const double tau_j = now_ - kj.t;
-            const Vec3 rj = flight_position(kj.r, kj.v, tau_j, g_);
-            consider(j, Vec3{ri.x - rj.x - sx, ri.y - rj.y - sy, ri.z - rj.z - sz}, vi - flight_velocity(kj.v, tau_j, g_));
-          }
-        }
-      }
-    }
+    });
   }
 
   // Side walls (physics.md §3.5): from the boundary cells, or always with lists (four divisions).
@@ -650,16 +656,9 @@ void Simulation::check_particle(std::uint32_t i) const {
   if (lists_) {
     for (std::uint32_t k = 0; k < list_count_[i]; ++k) check(list_[static_cast<std::size_t>(i) * cap_ + k]);
   } else {
-    for (std::int32_t dz = -1; dz <= 1; ++dz)
-      for (std::int32_t dy = -1; dy <= 1; ++dy)
-        for (std::int32_t dx = -1; dx <= 1; ++dx) {
-          std::int32_t x = cx_[i] + dx, y = cy_[i] + dy, z = cz_[i] + dz;
-          if (px_) x = (x + nx_) % nx_;
-          if (py_) y = (y + ny_) % ny_;
-          if (pz_) z = (z + nz_) % nz_;
-          if (x < 0 || x >= nx_ || y < 0 || y >= ny_ || z < 0 || z >= nz_) continue;
-          for (std::int32_t j = head_[cell_index(x, y, z)]; j >= 0; j = next_[j]) check(j);
-        }
+    for_each_neighbour_cell(cx_[i], cy_[i], cz_[i], [&](std::uint32_t cell, double, double, double) {
+      for (std::int32_t j = head_[cell]; j >= 0; j = next_[j]) check(j);
+    });
   }
 }
 
@@ -828,30 +827,16 @@ void Simulation::build_list(std::uint32_t i) {
   // Adds every j in the 27 cells around i's centre whose centre is within 1 + shell; j > i only
   // during the initial build (list_count_ of i is then still partial), all j at renewals.
   const Vec3 Ri = R_[i];
-  for (std::int32_t dz = -1; dz <= 1; ++dz) {
-    std::int32_t z = cz_[i] + dz;
-    if (pz_) z = (z + nz_) % nz_;
-    else if (z < 0 || z >= nz_) continue;
-    for (std::int32_t dy = -1; dy <= 1; ++dy) {
-      std::int32_t y = cy_[i] + dy;
-      if (py_) y = (y + ny_) % ny_;
-      else if (y < 0 || y >= ny_) continue;
-      for (std::int32_t dx = -1; dx <= 1; ++dx) {
-        std::int32_t x = cx_[i] + dx;
-        if (px_) x = (x + nx_) % nx_;
-        else if (x < 0 || x >= nx_) continue;
-        for (std::int32_t j = head_[cell_index(x, y, z)]; j >= 0; j = next_[j]) {
-          if (static_cast<std::uint32_t>(j) == i || (initial_build_ && static_cast<std::uint32_t>(j) < i)) continue;
-          const Vec3 d{min_image(Ri.x - R_[j].x, px_, Lx_), min_image(Ri.y - R_[j].y, py_, Ly_),
-                       min_image(Ri.z - R_[j].z, pz_, Lz_)};
-          if (norm2(d) < list_radius2_) {
-            list_add(i, static_cast<std::uint32_t>(j));
-            list_add(static_cast<std::uint32_t>(j), i);
-          }
-        }
+  for_each_neighbour_cell(cx_[i], cy_[i], cz_[i], [&](std::uint32_t cell, double, double, double) {
+    for (std::int32_t j = head_[cell]; j >= 0; j = next_[j]) {
+      if (static_cast<std::uint32_t>(j) == i || (initial_build_ && static_cast<std::uint32_t>(j) < i)) continue;
+      const Vec3 d{min_image(Ri.x - R_[j].x, px_, Lx_), min_image(Ri.y - R_[j].y, py_, Ly_), min_image(Ri.z - R_[j].z, pz_, Lz_)};
+      if (norm2(d) < list_radius2_) {
+        list_add(i, static_cast<std::uint32_t>(j));
+        list_add(static_cast<std::uint32_t>(j), i);
       }
     }
-  }
+  });
 }
 
 void Simulation::process_neighbour_list(std::uint32_t i) {

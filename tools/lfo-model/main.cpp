@@ -18,6 +18,8 @@
 #include "lfo/model/spectrum.hpp"
 #include "lfo/model/twophase.hpp"
 
+#include "../common/command_line.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -245,18 +247,7 @@ int main(int argc, char** argv) {
   pred->add_option("--run", po.run, "Take rho_g, m_s, h_g, m_g, S, A from a run folder");
   pred->add_flag("--json", po.json, "Print JSON");
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "lfo-model: error: " << e.what() << " (see lfo-model --help)\n";
-    return kExitBadInput;
-  }
+  if (const auto stop = lfo::tools::parse_command_line(app, argc, argv, "lfo-model")) return *stop;
   try {
     if (fit->parsed()) return cmd_fit(dirs, gamma, csv, json);
     if (pred->parsed()) return cmd_predict(po);

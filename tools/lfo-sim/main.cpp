@@ -26,6 +26,8 @@
 #include "lfo/sim/params.hpp"
 #include "lfo/sim/simulation.hpp"
 
+#include "../common/command_line.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -353,18 +355,7 @@ int main(int argc, char** argv) {
   resume->add_flag("--quiet", rquiet, "Print nothing but errors");
   resume->add_flag("--json", rjson, "Print the summary as JSON");
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "lfo-sim: error: " << e.what() << " (see lfo-sim --help)\n";
-    return kExitBadInput;
-  }
+  if (const auto stop = lfo::tools::parse_command_line(app, argc, argv, "lfo-sim")) return *stop;
 
   try {
     if (check->parsed()) return cmd_check(config, sets, json);

@@ -167,6 +167,10 @@ class Simulation {
   void cell_insert(std::uint32_t i);
   void cell_remove(std::uint32_t i);
   void grow_layers(std::int32_t nz);
+  /// Calls f(cell, sx, sy, sz) for the up to 27 cells around (cx, cy, cz), in z, y, x order;
+  /// (sx, sy, sz) is the periodic image shift of that cell's particles (0 without a wrap).
+  template <class F>
+  void for_each_neighbour_cell(std::int32_t cx, std::int32_t cy, std::int32_t cz, F&& f) const;
   bool floor_candidate(std::uint32_t i) const {
     return has_floor_ && (lists_ ? R_[i].z <= floor_reach_ : cz_[i] <= floor_rows_);
   }
