@@ -6,6 +6,7 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <numbers>
@@ -148,10 +149,12 @@ OdePrediction predict_from(const Rhs& f, std::vector<double> y0, double omega, d
     if (s.omega[j] >= lo && s.omega[j] <= hi && (!found || s.psd[j] > s.psd[best])) best = j, found = true;
   if (!found) throw InputError("model spectrum has no point in the LFO window [10 Δω, ω/2]");
   double w0 = s.omega[best];
-  if (best > 0 && best + 1 < s.psd.size() && s.psd[best - 1] > 0 && s.psd[best + 1] > 0) {
+  // Refine only a true local maximum, by at most half a bin.
+  if (best > 0 && best + 1 < s.psd.size() && s.psd[best - 1] > 0 && s.psd[best + 1] > 0 && s.psd[best] >= s.psd[best - 1] &&
+      s.psd[best] >= s.psd[best + 1]) {
     const double a = std::log(s.psd[best - 1]), b = std::log(s.psd[best]), c = std::log(s.psd[best + 1]);
     const double den = a - 2 * b + c;
-    if (den < 0) w0 += 0.5 * (a - c) / den * s.domega();
+    if (den < 0) w0 += std::clamp(0.5 * (a - c) / den, -0.5, 0.5) * s.domega();
   }
   out.omega0 = w0;
   return out;

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "lfo/model/fits.hpp"
 #include "lfo/model/models.hpp"
 #include "lfo/model/ode.hpp"
 #include "lfo/model/run_data.hpp"
@@ -42,6 +43,20 @@ double ode_prediction(double rho_g, double m_s, double m_g, double S, double A, 
   const ForcedOscillator f = ForcedOscillator::from_inputs(rho_g, m_s, m_g, S, omega, g);
   if (!(f.omega0 < 0.5 * omega)) return f.omega0;  // outside the LFO window: the line is ω₀ itself
   return omega0_ode(f, 0.0).omega0;
+}
+
+/// ω₀ of the full pre-approximation equation (physics.md §7.3), started at its S-free
+/// equilibrium; null when the interface reaches the plate (the model breaks down).
+nlohmann::json full_equation_prediction(double rho_g, double m_s, double F, double S, double A, double g, bool corrected) {
+  if (!(S > 0) || !(A > 0) || !(F > m_s)) return nullptr;
+  FullEquation e;
+  e.rho_g = rho_g, e.m_s = m_s, e.F = F, e.A = A, e.omega = std::sqrt(S * g) / A, e.g = g, e.sign_corrected = corrected;
+  try {
+    const OdePrediction p = omega0_ode(e);
+    return p.completed ? num(p.omega0) : nlohmann::json(nullptr);
+  } catch (const std::exception&) {
+    return nullptr;  // the integration failed (a singular denominator): no prediction
+  }
 }
 
 /// Writes the ensemble-averaged spectrum (and its log-binned smoothing) next to the runs.
@@ -132,6 +147,9 @@ int cmd_fit(const std::vector<std::string>& dirs, double gamma, bool csv, bool j
     g["omega0_continuum"] = wc;
     g["omega0_thermodynamic"] = wt;
     g["omega0_ode"] = num(wode);
+    const double F = r0.n / (r0.lx * r0.ly);
+    g["omega0_full_equation"] = full_equation_prediction(rho_g, m_s.at(0), F, r0.strength, r0.amplitude, r0.g, false);
+    g["omega0_full_equation_corrected"] = full_equation_prediction(rho_g, m_s.at(0), F, r0.strength, r0.amplitude, r0.g, true);
     g["omega0_continuum_by_g_free"] = nlohmann::json::array();
     for (double ms : m_s) g["omega0_continuum_by_g_free"].push_back(omega0_continuum(rho_g, ms, r0.g));
     g["ratio_continuum"] = num(wc / peak.omega0);
@@ -143,8 +161,24 @@ int cmd_fit(const std::vector<std::string>& dirs, double gamma, bool csv, bool j
     g["spectrum_file"] = (where / "spectrum.csv").string();
     out.push_back(g);
   }
+  // Power laws ω₀(S) and A₀(S) across ensembles of one amplitude (physics.md §6.2: ω₀ in rad/t_g).
+  nlohmann::json laws = nlohmann::json::array();
+  std::map<double, std::vector<const nlohmann::json*>> by_A;
+  for (const auto& g : out)
+    if (!g["S"].is_null() && !g["omega0_fft"].is_null()) by_A[g["A"].get<double>()].push_back(&g);
+  for (const auto& [A, gs] : by_A) {
+    if (gs.size() < 3) continue;
+    std::vector<double> S, w0, a0;
+    for (const auto* g : gs) S.push_back((*g)["S"]), w0.push_back((*g)["omega0_fft"]), a0.push_back((*g)["A0"]);
+    for (auto [name, y] : {std::pair{"omega0_fft", &w0}, std::pair{"A0", &a0}}) {
+      const PowerLaw pl = fit_power_law(S, *y);
+      laws.push_back({{"A", A}, {"quantity", name}, {"unit", std::string(name) == "A0" ? "d" : "rad/t_g"},
+                      {"prefactor", pl.a}, {"exponent", pl.b}, {"exponent_low", pl.b_low}, {"exponent_high", pl.b_high},
+                      {"confidence", pl.level}, {"r2", pl.r2}, {"points", pl.points}});
+    }
+  }
   if (json) {
-    std::cout << out.dump(2) << "\n";
+    std::cout << (laws.empty() ? out : nlohmann::json{{"ensembles", out}, {"power_laws", laws}}).dump(2) << "\n";
     return kExitOk;
   }
   const char* cols[] = {"S", "A", "omega_f", "omega0_fft", "omega0_fft_error", "I0", "A0", "rho_g", "m_s", "h_g", "m_g",
@@ -176,8 +210,15 @@ int cmd_fit(const std::vector<std::string>& dirs, double gamma, bool csv, bool j
     std::cout << "  I0 = " << fmt(val("I0")) << (g["plateau_ok"].get<bool>() ? "" : " (no low-frequency plateau)")
               << ", A0 = " << fmt(val("A0")) << " d; rho_g = " << fmt(val("rho_g")) << " d^-3, m_s = " << fmt(val("m_s"))
               << " d^-2, h_g = " << fmt(val("h_g")) << " d, m_g = " << fmt(val("m_g")) << " d^-2\n";
+    std::cout << "  full equation (paper-literal / sign-corrected) = " << fmt(val("omega0_full_equation")) << " / "
+              << fmt(val("omega0_full_equation_corrected")) << " rad/t_g\n";
     std::cout << "  spectrum: " << g["spectrum_file"].get<std::string>() << "\n";
   }
+  for (const auto& l : laws)
+    std::cout << "power law (A = " << fmt(l["A"].get<double>()) << "): " << l["quantity"].get<std::string>() << " = "
+              << fmt(l["prefactor"].get<double>()) << " S^" << fmt(l["exponent"].get<double>()) << " ["
+              << fmt(l["exponent_low"].get<double>()) << ", " << fmt(l["exponent_high"].get<double>()) << "] (95%), unit "
+              << l["unit"].get<std::string>() << "\n";
   return kExitOk;
 }
 

@@ -39,6 +39,14 @@ nlohmann::json summary_json(const Simulation& sim, double wall_seconds) {
   const bool bulk = p.box.x == SideBoundary::periodic && p.box.y == SideBoundary::periodic && p.box.z == ZBoundary::periodic;
   j["compressibility_factor"] =
       bulk && window > 0 && T > 0 ? finite_or_null(1.0 + s.virial / (3.0 * n * T * window)) : nlohmann::json(nullptr);
+  // Pressure of a periodic bulk run: kinetic n T plus collisional n T (Z − 1) = Σ r_ij·Δp/(3 V t).
+  if (bulk && window > 0 && T > 0) {
+    const double V = p.box.lx * p.box.ly * p.box.lz, nd = n / V;
+    const double collisional = s.virial / (3.0 * V * window);
+    j["pressure"] = {{"kinetic", nd * T}, {"collisional", collisional}, {"total", nd * T + collisional}};
+  } else {
+    j["pressure"] = nullptr;
+  }
   j["collision_rate_per_particle"] =
       finite_or_null(window > 0 ? 2.0 * static_cast<double>(s.window_pair_collisions) / (n * window) : NAN);
   j["max_overlap"] = s.max_overlap;

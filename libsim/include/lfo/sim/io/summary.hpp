@@ -13,6 +13,7 @@ namespace lfo::sim::io {
 ///   rotational_temperature  I⟨|w|²⟩/3, same average
 ///   mean_z_cm, std_z_cm     of the sampled z_cm(t) (lab frame, mean floor at z = 0; population std)
 ///   compressibility_factor  Z = P/(nT) = 1 + Σ r_ij·Δp / (3 N T t) over the window (periodic boxes; else null)
+///   pressure                {kinetic: n T, collisional: Σ r_ij·Δp/(3 V t), total} (periodic boxes; else null)
 ///   collision_rate_per_particle  2 N_pair/(N t) over the window
 ///   energy_budget           E(0), E(t), wall work, dissipation, guard work and the residual
 nlohmann::json summary_json(const Simulation& sim, double wall_seconds);
