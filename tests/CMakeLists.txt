@@ -39,10 +39,13 @@ if(LFO_BUILD_TOOLS)
 endif()
 
 # cmake --install gives a package that an outside project finds with find_package(lfo).
+# (Not in a sanitizer build: the example would need the sanitizers' link flags too.)
+if(NOT LFO_SANITIZE)
 add_test(NAME install.find_package COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR}
          -DSRC=${PROJECT_SOURCE_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install_work
          -P ${CMAKE_CURRENT_SOURCE_DIR}/install/consume.cmake)
 set_tests_properties(install.find_package PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+endif()
 
 lfo_add_test(test_sim_predict SOURCES sim/test_predict.cpp LIBS lfo::sim)
 lfo_add_test(test_sim_collide SOURCES sim/test_collide.cpp LIBS lfo::sim)

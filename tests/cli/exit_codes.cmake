@@ -30,6 +30,8 @@ file(WRITE ${WORK}/missing.toml "[box]\nlx = 5.0\nly = 5.0\n[particles]\nn = 10\
 expect_exit(missing_key 2 "missing required key 'run.periods'" check ${WORK}/missing.toml)
 file(WRITE ${WORK}/syntax.toml "[box\nlx = 5\n")
 expect_exit(syntax 2 "TOML syntax error" check ${WORK}/syntax.toml)
+# --set before the positional config takes one value: the config is not swallowed.
+expect_exit(set_before_config 0 "" check --set drive.omega=10 ${SRC}/data/configs/column.toml)
 # --set after the positional config, several times
 expect_exit(sets 0 "" check ${SRC}/data/configs/column.toml --set drive.shape=sine --set drive.omega=10)
 

@@ -333,14 +333,14 @@ int main(int argc, char** argv) {
   bool json = false;
   auto* check = app.add_subcommand("check", "Validate a config and print the resolved parameters, derived ones included");
   check->add_option("config", config, "TOML config file (default: the built-in column, data/configs/column.toml)");
-  check->add_option("--set", sets, "Override a key: --set section.key=value (repeatable)")->take_all();
+  check->add_option("--set", sets, "Override a key: --set section.key=value (repeatable)")->take_all()->allow_extra_args(false);
   check->add_flag("--json", json, "Print JSON instead of TOML");
 
   RunOptions ro;
   auto* run = app.add_subcommand("run", "Run a simulation into a run folder (docs/file-formats.md)");
   run->add_option("config", ro.config, "TOML config file (default: the built-in column)");
   run->add_option("--out", ro.out, "Run folder (default: CONFIGNAME-run)");
-  run->add_option("--set", ro.sets, "Override a key: --set section.key=value (repeatable)")->take_all();
+  run->add_option("--set", ro.sets, "Override a key: --set section.key=value (repeatable)")->take_all()->allow_extra_args(false);
   run->add_option("--seed", ro.seed, "Random seed (overrides init.seed)")->check(CLI::NonNegativeNumber);
   run->add_option("--seeds", ro.seeds, "An ensemble: seeds A-B or A,B,C, one run each in OUT/seed-NNNN/");
   run->add_option("--jobs", ro.jobs, "Runs in parallel (with --seeds)")->check(CLI::Range(1, 1024));

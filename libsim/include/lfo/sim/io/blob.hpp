@@ -22,6 +22,7 @@ class BlobWriter {
   void put(const std::vector<T>& v) {
     static_assert(std::is_trivially_copyable_v<T>);
     put(static_cast<std::uint64_t>(v.size()));
+    if (v.empty()) return;  // an empty vector's data() may be null
     const auto* p = reinterpret_cast<const unsigned char*>(v.data());
     bytes_.insert(bytes_.end(), p, p + v.size() * sizeof(T));
   }
@@ -51,6 +52,7 @@ class BlobReader {
     get(n);
     if (n > static_cast<std::uint64_t>(end_ - p_) / (sizeof(T) ? sizeof(T) : 1)) throw std::runtime_error("checkpoint truncated");
     v.resize(n);
+    if (n == 0) return;  // memcpy to an empty vector's null data() is undefined
     need(n * sizeof(T));
     std::memcpy(v.data(), p_, n * sizeof(T));
     p_ += n * sizeof(T);
