@@ -892,7 +892,6 @@ void Simulation::process_segment() {
 }
 
 void Simulation::process_sample() {
-  if (std::isnan(stats_.window_start)) stats_.window_start = now_;
   // Summary accumulators (lab frame): ⟨|v|²⟩, ⟨I|w|²⟩, z_cm mean and variance (Welford).
   double v2 = 0.0, w2 = 0.0, z = 0.0;
   for (std::size_t i = 0; i < size(); ++i) {

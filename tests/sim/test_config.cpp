@@ -247,7 +247,7 @@ TEST(ConfigErrors, MissingRequiredKeys) {
 }
 
 TEST(ConfigErrors, ExclusiveAndInconsistentKeys) {
-  EXPECT_TRUE(contains(error_of(std::string(kMinimal) + "\n"), ""));
+  EXPECT_EQ(error_of(kMinimal), "") << "the minimal config itself is valid";
   const std::string both = "[box]\nlx=5.0\nly=5.0\n[particles]\nn=3\nfilling=2.0\n[drive]\namplitude=1.0\nomega=1.0\n[run]\nperiods=1.0\n";
   EXPECT_TRUE(contains(error_of(both), "give only one of particles.n or particles.filling"));
   const std::string two = "[box]\nlx=5.0\nly=5.0\n[particles]\nn=3\n[drive]\namplitude=1.0\nomega=1.0\ngamma=2.0\n[run]\nperiods=1.0\n";

@@ -134,7 +134,6 @@ void expect_conserved(const Params& p, std::uint64_t collisions) {
   // T4: drift below 1e-10 relative (asked over 1e7 collisions; here 1e6, the validation run does 1e7).
   EXPECT_LT(std::fabs(sim.total_energy() - e0) / e0, 1e-10);
   EXPECT_EQ(sim.statistics().energy.dissipation, 0.0) << "e_n = 1 with μ = 0 or β0 = 1: nothing dissipated";
-  EXPECT_EQ(sim.statistics().tc_elastic, sim.statistics().tc_elastic);
   EXPECT_LT(sim.statistics().max_overlap, 1e-9);
 }
 }  // namespace

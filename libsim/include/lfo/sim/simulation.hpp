@@ -70,7 +70,6 @@ struct Statistics {
   EnergyBudget energy;
 
   // Measured window (after the transient).
-  double window_start = std::numeric_limits<double>::quiet_NaN();
   std::uint64_t window_pair_collisions = 0;
   double virial = 0.0;  ///< Σ r_ij·Δp over pair collisions in the window (for P, physics.md T5)
   std::uint64_t samples = 0;
