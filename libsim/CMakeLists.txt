@@ -26,6 +26,9 @@ target_compile_features(lfo_sim PUBLIC cxx_std_20)
 target_link_libraries(lfo_sim
   PUBLIC nlohmann_json::nlohmann_json
   PRIVATE tomlplusplus::tomlplusplus HDF5::HDF5 $<BUILD_INTERFACE:lfo_warnings>)
+# std::sqrt without the errno branch (lfo never reads errno): 2% fewer instructions per collision
+# (callgrind), bit-identical results.
+target_compile_options(lfo_sim PRIVATE -fno-math-errno)
 if(LFO_CHECK_INVARIANTS)
   target_compile_definitions(lfo_sim PUBLIC LFO_CHECK_INVARIANTS=1)
 endif()
