@@ -6,24 +6,14 @@
 #include <string>
 #include <vector>
 
+#include "fixtures.hpp"
 #include "lfo/sim/config.hpp"
 
 using namespace lfo::sim;
 
 namespace {
 
-const char* kMinimal = R"(
-[box]
-lx = 5.0
-ly = 5.0
-[particles]
-filling = 12.0
-[drive]
-amplitude = 1.0
-strength = 400.0
-[run]
-periods = 10.0
-)";
+const char* kMinimal = lfo::sim::test::kColumnToml;
 
 const char* kBulk = R"(
 [box]

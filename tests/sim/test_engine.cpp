@@ -6,6 +6,7 @@
 #include <numbers>
 #include <string>
 
+#include "fixtures.hpp"
 #include "lfo/sim/config.hpp"
 #include "lfo/sim/simulation.hpp"
 
@@ -145,26 +146,14 @@ TEST(EngineEnergy, T4RoughElasticClosedBoxConservesEnergy) {
 }
 
 namespace {
-const char* kColumn = R"(
-[box]
-lx = 5.0
-ly = 5.0
-[particles]
-filling = 12.0
-[drive]
-amplitude = 1.0
-strength = 400.0
-[run]
-periods = 100.0
-transient_periods = 20.0
-)";
+const char* kColumn = lfo::sim::test::kColumnToml;
 }  // namespace
 
 TEST(EngineEnergy, DrivenColumnBudgetCloses) {
   // E(t) − E(0) = W_wall − D + W_guard (physics.md §9.5). Every term is accumulated exactly as
   // applied, so the residual is round-off: ~1e-16 per collision on energies of O(10⁶).
   for (const char* shape : {"biparabolic", "sine"}) {
-    Simulation sim(params(kColumn, {std::string("drive.shape=") + shape, "run.periods=40"}));
+    Simulation sim(params(kColumn, {std::string("drive.shape=") + shape, "run.periods=40", "run.transient_periods=20"}));
     sim.run();
     const EnergyBudget& e = sim.statistics().energy;
     const double residual = sim.total_energy() - e.initial - (e.wall_work - e.dissipation + e.guard_work);
@@ -190,7 +179,7 @@ TEST(EngineInvariants, NoOverlapAndInsideTheBoxAtEverySample) {
 }
 
 TEST(EngineDeterminism, SameConfigAndSeedSameBits) {
-  const Params p = params(kColumn, {"run.periods=20"});
+  const Params p = params(kColumn, {"run.periods=20", "run.transient_periods=20"});
   Simulation a(p), b(p);
   a.run();
   b.run();
