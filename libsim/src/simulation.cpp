@@ -202,23 +202,13 @@ void Simulation::cell_setup() {
   cx_.assign(n, 0);
   cy_.assign(n, 0);
   cz_.assign(n, 0);
-  auto locate = [](double x, double o, double h, std::int32_t nc) {
-    const double f = std::floor((x - o) / h);
-    return static_cast<std::int32_t>(std::clamp(f, 0.0, static_cast<double>(nc - 1)));
-  };
   std::int32_t top = 0;
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::uint32_t i = 0; i < n; ++i) {
     if (px_) k_[i].r.x -= Lx_ * std::floor(k_[i].r.x / Lx_);
     if (py_) k_[i].r.y -= Ly_ * std::floor(k_[i].r.y / Ly_);
     if (pz_) k_[i].r.z -= Lz_ * std::floor(k_[i].r.z / Lz_);
-    cx_[i] = locate(k_[i].r.x, ox_, hx_, nx_);
-    cy_[i] = locate(k_[i].r.y, oy_, hy_, ny_);
-    if (pz_) {
-      cz_[i] = locate(k_[i].r.z, oz_, hz_, nz_);
-    } else {
-      cz_[i] = static_cast<std::int32_t>(std::max(0.0, std::floor((k_[i].r.z - oz_) / hz_)));
-      top = std::max(top, cz_[i]);
-    }
+    locate_cell(i, k_[i].r);
+    top = std::max(top, cz_[i]);
   }
   head_.assign(static_cast<std::size_t>(nx_) * ny_ * nz_, -1);
   if (!pz_) grow_layers(top + 1);
@@ -232,6 +222,15 @@ void Simulation::cell_setup() {
     for (std::uint32_t i = 0; i < n; ++i) build_list(i);
     initial_build_ = false;
   }
+}
+
+void Simulation::locate_cell(std::uint32_t i, const Vec3& r) {
+  auto clamped = [](double x, double o, double h, std::int32_t nc) {
+    return static_cast<std::int32_t>(std::clamp(std::floor((x - o) / h), 0.0, static_cast<double>(nc - 1)));
+  };
+  cx_[i] = clamped(r.x, ox_, hx_, nx_);
+  cy_[i] = clamped(r.y, oy_, hy_, ny_);
+  cz_[i] = pz_ ? clamped(r.z, oz_, hz_, nz_) : static_cast<std::int32_t>(std::max(0.0, std::floor((r.z - oz_) / hz_)));
 }
 
 void Simulation::grow_layers(std::int32_t nz) {
@@ -425,26 +424,12 @@ void Simulation::predict(std::uint32_t i) {
   }
 
   // Side walls (physics.md §3.5): from the boundary cells, or always with lists (four divisions).
-  if (!px_) {
-    if (cx == 0 || lists_) {
-      const double tau = predict_linear(ri.x - kRadius, vi.x);
-      offer(tau, {EventType::side_wall, 0, -1, 0});
-    }
-    if (cx == nx_ - 1 || lists_) {
-      const double tau = predict_linear(Lx_ - kRadius - ri.x, -vi.x);
-      offer(tau, {EventType::side_wall, 1, -1, 0});
-    }
-  }
-  if (!py_) {
-    if (cy == 0 || lists_) {
-      const double tau = predict_linear(ri.y - kRadius, vi.y);
-      offer(tau, {EventType::side_wall, 2, -1, 0});
-    }
-    if (cy == ny_ - 1 || lists_) {
-      const double tau = predict_linear(Ly_ - kRadius - ri.y, -vi.y);
-      offer(tau, {EventType::side_wall, 3, -1, 0});
-    }
-  }
+  // The gap's rate is the velocity component along the wall's inward normal.
+  const bool at_wall[4] = {!px_ && (cx == 0 || lists_), !px_ && (cx == nx_ - 1 || lists_), !py_ && (cy == 0 || lists_),
+                           !py_ && (cy == ny_ - 1 || lists_)};
+  const double rate[4] = {vi.x, -vi.x, vi.y, -vi.y};
+  for (std::uint8_t face = 0; face < 4; ++face)
+    if (at_wall[face]) offer(predict_linear(side_gap(face, ri), rate[face]), {EventType::side_wall, face, -1, 0});
 
   if (lists_) {
     // Neighbour-list renewal: the first time the displacement d(τ) from the list centre can reach
@@ -753,9 +738,7 @@ void Simulation::process_side_wall(std::uint32_t i, std::uint8_t face) {
   SphereVelocity si{k_[i].v, w_[i]};
   const Impulse imp = collide_wall(si, n, Vec3{0.0, 0.0, w.v}, kRadius, wall_law_, elastic,
                                    params_.wall_collision.tc_tangential);
-  const double gap = face == 0 ? k_[i].r.x - kRadius : face == 1 ? Lx_ - kRadius - k_[i].r.x
-                   : face == 2 ? k_[i].r.y - kRadius : Ly_ - kRadius - k_[i].r.y;
-  stats_.max_overlap = std::max(stats_.max_overlap, -gap);
+  stats_.max_overlap = std::max(stats_.max_overlap, -side_gap(face, k_[i].r));
   if (imp.approaching) {
     k_[i].v = si.v, w_[i] = si.w;
     stats_.energy.wall_work += w.v * imp.dp.z;
@@ -851,17 +834,8 @@ void Simulation::process_neighbour_list(std::uint32_t i) {
   list_count_[i] = 0;
   cell_remove(i);
   R_[i] = r;
-  auto locate = [](double x, double o, double h, std::int32_t nc) {
-    return static_cast<std::int32_t>(std::clamp(std::floor((x - o) / h), 0.0, static_cast<double>(nc - 1)));
-  };
-  cx_[i] = locate(r.x, ox_, hx_, nx_);
-  cy_[i] = locate(r.y, oy_, hy_, ny_);
-  if (pz_) {
-    cz_[i] = locate(r.z, oz_, hz_, nz_);
-  } else {
-    cz_[i] = static_cast<std::int32_t>(std::max(0.0, std::floor((r.z - oz_) / hz_)));
-    grow_layers(cz_[i] + 1);
-  }
+  locate_cell(i, r);
+  if (!pz_) grow_layers(cz_[i] + 1);
   cell_insert(i);
   build_list(i);
   predict(i);

@@ -166,6 +166,13 @@ class Simulation {
   void cell_insert(std::uint32_t i);
   void cell_remove(std::uint32_t i);
   void grow_layers(std::int32_t nz);
+  /// Sets particle i's cell coordinates from position r (clamped to the grid; in an open box the
+  /// layer is not clamped from above — the caller grows the grid).
+  void locate_cell(std::uint32_t i, const Vec3& r);
+  /// Gap between a centre at r and side wall `face` (0 x = a, 1 x = l_x − a, 2 y = a, 3 y = l_y − a).
+  double side_gap(std::uint8_t face, const Vec3& r) const {
+    return face == 0 ? r.x - 0.5 : face == 1 ? Lx_ - 0.5 - r.x : face == 2 ? r.y - 0.5 : Ly_ - 0.5 - r.y;
+  }
   /// Calls f(cell, sx, sy, sz) for the up to 27 cells around (cx, cy, cz), in z, y, x order;
   /// (sx, sy, sz) is the periodic image shift of that cell's particles (0 without a wrap).
   template <class F>
