@@ -28,7 +28,7 @@ target_link_libraries(lfo_sim
   PRIVATE tomlplusplus::tomlplusplus HDF5::HDF5 $<BUILD_INTERFACE:lfo_warnings>)
 # std::sqrt without the errno branch (lfo never reads errno): 2% fewer instructions per collision
 # (callgrind), bit-identical results.
-target_compile_options(lfo_sim PRIVATE -fno-math-errno)
+target_compile_options(lfo_sim PRIVATE -fno-math-errno -fno-trapping-math)
 if(LFO_CHECK_INVARIANTS)
   target_compile_definitions(lfo_sim PUBLIC LFO_CHECK_INVARIANTS=1)
 endif()

@@ -47,6 +47,7 @@ add_test(NAME install.find_package COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BI
 set_tests_properties(install.find_package PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
 
+lfo_add_test(test_sim_calendar SOURCES sim/test_calendar.cpp LIBS lfo::sim)
 lfo_add_test(test_sim_predict SOURCES sim/test_predict.cpp LIBS lfo::sim)
 lfo_add_test(test_sim_collide SOURCES sim/test_collide.cpp LIBS lfo::sim)
 lfo_add_test(test_sim_engine SOURCES sim/test_engine.cpp LIBS lfo::sim)

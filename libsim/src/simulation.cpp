@@ -73,10 +73,9 @@ void Simulation::init(const ParticleStates& state, double t0) {
   if (n >= static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()) - kGlobalSlots)
     throw std::invalid_argument("Simulation: too many particles");
   k_.assign(n, Kinematics{});
-  for (std::size_t i = 0; i < n; ++i) k_[i] = Kinematics{state.r[i], t0, state.v[i]};
+  for (std::size_t i = 0; i < n; ++i) k_[i] = Kinematics{state.r[i], t0, state.v[i], 0};
   w_ = state.w;
   t_last_.assign(n, -std::numeric_limits<double>::infinity());
-  ncoll_.assign(n, 0);
   last_partner_.assign(n, -1);
   ev_.assign(n, ParticleEvent{});
   ev2_.assign(n, ParticleEvent{});
@@ -124,7 +123,6 @@ void Simulation::reorder() {
   permute(k_);
   permute(w_);
   permute(t_last_);
-  permute(ncoll_);
   permute(last_partner_);
   permute(ev_);
   permute(ev2_);
@@ -308,7 +306,7 @@ void Simulation::save_state(io::BlobWriter& w) const {
   w.put(static_cast<std::uint64_t>(k_.size()));
   w.put(now_), w.put(segment_), w.put(sample_k_), w.put(zeno_time_), w.put(zeno_count_), w.put(next_reorder_);
   w.put(stats_);
-  w.put(k_), w.put(w_), w.put(t_last_), w.put(ncoll_), w.put(last_partner_), w.put(ev_), w.put(ev2_), w.put(t2_);
+  w.put(k_), w.put(w_), w.put(t_last_), w.put(last_partner_), w.put(ev_), w.put(ev2_), w.put(t2_);
   w.put(id_), w.put(slot_of_), w.put(R_), w.put(list_count_), w.put(list_), w.put(cap_);
   w.put(nz_), w.put(head_), w.put(next_), w.put(prev_), w.put(cx_), w.put(cy_), w.put(cz_);
   w.put(calendar_.times());
@@ -320,7 +318,7 @@ void Simulation::restore_state(io::BlobReader& r) {
   if (n != k_.size()) throw std::runtime_error("checkpoint holds " + std::to_string(n) + " particles, the config " + std::to_string(k_.size()));
   r.get(now_), r.get(segment_), r.get(sample_k_), r.get(zeno_time_), r.get(zeno_count_), r.get(next_reorder_);
   r.get(stats_);
-  r.get(k_), r.get(w_), r.get(t_last_), r.get(ncoll_), r.get(last_partner_), r.get(ev_), r.get(ev2_), r.get(t2_);
+  r.get(k_), r.get(w_), r.get(t_last_), r.get(last_partner_), r.get(ev_), r.get(ev2_), r.get(t2_);
   r.get(id_), r.get(slot_of_), r.get(R_), r.get(list_count_), r.get(list_), r.get(cap_);
   r.get(nz_), r.get(head_), r.get(next_), r.get(prev_), r.get(cx_), r.get(cy_), r.get(cz_);
   std::vector<double> times;
@@ -335,7 +333,7 @@ void Simulation::restore_state(io::BlobReader& r) {
 
 std::size_t Simulation::memory_bytes() const {
   auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
-  return bytes(k_) + bytes(w_) + bytes(t_last_) + bytes(ncoll_) + bytes(last_partner_) + bytes(ev_) + bytes(ev2_) +
+  return bytes(k_) + bytes(w_) + bytes(t_last_) + bytes(last_partner_) + bytes(ev_) + bytes(ev2_) +
          bytes(t2_) + bytes(R_) + bytes(list_count_) + bytes(list_) + bytes(head_) + bytes(next_) + bytes(prev_) +
          bytes(cx_) + bytes(cy_) + bytes(cz_) + calendar_.memory_bytes();
 }
@@ -396,9 +394,8 @@ void Simulation::predict(std::uint32_t i) {
       ++stats_.recollision_guard;
       return;
     }
-    offer(tau, {EventType::pair, 0, j, ncoll_[j]});
+    offer(tau, {EventType::pair, 0, j, k_[j].ncoll});
   };
-  const std::int32_t cx = cx_[i], cy = cy_[i], cz = cz_[i];
   if (lists_) {
     // Neighbour lists: every particle whose list centre is within 1 + shell of i's.
     const std::int32_t* list = &list_[static_cast<std::size_t>(i) * cap_];
@@ -412,7 +409,7 @@ void Simulation::predict(std::uint32_t i) {
     }
   } else {
     // The 27 surrounding cells (fewer at walls); periodic images from the cell offset.
-    for_each_neighbour_cell(cx, cy, cz, [&](std::uint32_t cell, double sx, double sy, double sz) {
+    for_each_neighbour_cell(cx_[i], cy_[i], cz_[i], [&](std::uint32_t cell, double sx, double sy, double sz) {
       for (std::int32_t j = head_[cell]; j >= 0; j = next_[j]) {
         if (static_cast<std::uint32_t>(j) == i) continue;
         const Kinematics& kj = k_[j];
@@ -425,8 +422,8 @@ void Simulation::predict(std::uint32_t i) {
 
   // Side walls (physics.md §3.5): from the boundary cells, or always with lists (four divisions).
   // The gap's rate is the velocity component along the wall's inward normal.
-  const bool at_wall[4] = {!px_ && (cx == 0 || lists_), !px_ && (cx == nx_ - 1 || lists_), !py_ && (cy == 0 || lists_),
-                           !py_ && (cy == ny_ - 1 || lists_)};
+  const bool at_wall[4] = {!px_ && (lists_ || cx_[i] == 0), !px_ && (lists_ || cx_[i] == nx_ - 1),
+                           !py_ && (lists_ || cy_[i] == 0), !py_ && (lists_ || cy_[i] == ny_ - 1)};
   const double rate[4] = {vi.x, -vi.x, vi.y, -vi.y};
   for (std::uint8_t face = 0; face < 4; ++face)
     if (at_wall[face]) offer(predict_linear(side_gap(face, ri), rate[face]), {EventType::side_wall, face, -1, 0});
@@ -465,6 +462,7 @@ void Simulation::predict(std::uint32_t i) {
   } else {
     // Cell crossings (physics.md §3.6): linear in x and y, with gravity in z. A face that is a
     // wall is never crossed (the wall event comes first).
+    const std::int32_t cx = cx_[i], cy = cy_[i], cz = cz_[i];
     const double x0 = ox_ + cx * hx_, y0 = oy_ + cy * hy_, z0 = oz_ + cz * hz_;
     if (vi.x > 0.0 && (px_ || cx < nx_ - 1)) {
       const double tau = nonneg((x0 + hx_ - ri.x) / vi.x);
@@ -512,7 +510,7 @@ void Simulation::repredict_invalid(std::uint32_t i) {
   const ParticleEvent second = ev2_[i];
   const double t2 = t2_[i];
   const bool known = lists_ && !std::isnan(t2) &&
-                     (second.type != EventType::pair || ncoll_[second.partner] == second.partner_ncoll);
+                     (second.type != EventType::pair || k_[second.partner].ncoll == second.partner_ncoll);
   if (!known) {
     predict(i);
     return;
@@ -530,7 +528,7 @@ void Simulation::repredict_invalid(std::uint32_t i) {
   }
   if (now_ + tau < t2) {
     // The pair stays first; the runner-up is unchanged.
-    ev_[i] = {EventType::pair, 0, static_cast<std::int32_t>(j), ncoll_[j]};
+    ev_[i] = {EventType::pair, 0, static_cast<std::int32_t>(j), k_[j].ncoll};
     calendar_.set(i + kGlobalSlots, now_ + tau);
   } else {
     // The runner-up moves up; the new runner-up is unknown (the next invalidation re-predicts).
@@ -597,7 +595,7 @@ void Simulation::step() {
   const std::uint32_t i = slot - kGlobalSlots;
   const ParticleEvent ev = ev_[i];
   EventType type = ev.type;
-  if (type == EventType::pair && ncoll_[ev.partner] != ev.partner_ncoll) type = EventType::invalid;
+  if (type == EventType::pair && k_[ev.partner].ncoll != ev.partner_ncoll) type = EventType::invalid;
   ++stats_.events_by_type[static_cast<std::size_t>(type)];  // the one place events are counted
   if (params_.engine.check_invariants) {
     check_particle(i);
@@ -655,7 +653,7 @@ void Simulation::advance_particle(std::uint32_t i) {
 }
 
 void Simulation::record_contact(std::uint32_t i, const Impulse& imp) {
-  ++ncoll_[i];
+  ++k_[i].ncoll;
   t_last_[i] = now_;
   stats_.energy.dissipation += imp.dissipated;
   if (imp.sliding) ++stats_.sliding;

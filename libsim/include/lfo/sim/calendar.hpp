@@ -1,11 +1,12 @@
 // The event calendar (physics.md §9.3–9.4): one entry per slot — one slot per particle holding its
 // earliest predicted event, plus a few global slots — in a complete binary tree ("tournament
-// tree", Marín, Risso & Cordero 1993). Each internal node holds the winner of its two children;
-// an update re-plays the matches from the leaf to the root: O(log N), branch-light, no allocation.
-// Ties are broken by the smaller slot index, so the order of events is deterministic.
+// tree", Marín, Risso & Cordero 1993). Each internal node holds the winner of its two children,
+// (time, slot) together, so a match reads one cache line (the two children are adjacent) instead
+// of two random entries of a time table; an update re-plays the matches from the leaf towards the
+// root: O(log N), no allocation. Ties are broken by the smaller slot index, so the order of events
+// is deterministic.
 #pragma once
 
-#include <algorithm>
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -17,51 +18,61 @@ class Calendar {
   Calendar() = default;
   explicit Calendar(std::uint32_t slots) { reset(slots); }
 
+  /// `slots` slots, every time +inf.
   void reset(std::uint32_t slots) {
     leaves_ = 1;
     while (leaves_ < slots) leaves_ <<= 1;
-    time_.assign(leaves_, std::numeric_limits<double>::infinity());
-    tree_.assign(leaves_, 0);
-    // Build bottom-up: every leaf time is +inf, the winner of a subtree is its leftmost leaf.
-    for (std::uint32_t node = leaves_ - 1; node >= 1; --node) tree_[node] = winner(child(2 * node), child(2 * node + 1));
+    node_.assign(2 * static_cast<std::size_t>(leaves_), Node{});
+    for (std::uint32_t s = 0; s < leaves_; ++s) node_[leaves_ + s] = {kInf, s};
+    rebuild();
   }
 
-  /// Replaces every slot's time at once (O(slots)).
+  /// Replaces every slot's time at once (O(slots)); slots beyond `times` get +inf.
   void assign(const std::vector<double>& times) {
-    std::fill(time_.begin(), time_.end(), std::numeric_limits<double>::infinity());
-    std::copy(times.begin(), times.end(), time_.begin());
-    for (std::uint32_t node = leaves_ - 1; node >= 1; --node) tree_[node] = winner(child(2 * node), child(2 * node + 1));
+    for (std::uint32_t s = 0; s < leaves_; ++s) node_[leaves_ + s] = {s < times.size() ? times[s] : kInf, s};
+    rebuild();
   }
 
-  /// Sets the time of `slot` and restores the tree. The replay stops as soon as a node keeps a
-  /// winner other than `slot`: nothing above it can change.
+  /// Sets the time of `slot` and restores the tree. The replay stops as soon as a node's winner
+  /// (slot and time) comes out unchanged: nothing above it can change.
   void set(std::uint32_t slot, double t) {
-    time_[slot] = t;
-    std::uint32_t node = (leaves_ + slot) >> 1;
-    while (node >= 1) {
-      const std::uint32_t w = winner(child(2 * node), child(2 * node + 1));
-      if (w == tree_[node] && w != slot) break;
-      tree_[node] = w;
-      node >>= 1;
+    std::uint32_t p = leaves_ + slot;
+    node_[p].t = t;
+    while (p > 1) {
+      const Node w = match(p & ~1u);
+      p >>= 1;
+      if (w.t == node_[p].t && w.slot == node_[p].slot) break;
+      node_[p] = w;
     }
   }
 
-  std::uint32_t top() const { return leaves_ > 1 ? tree_[1] : 0; }
-  double top_time() const { return time_[top()]; }
-  double time(std::uint32_t slot) const { return time_[slot]; }
-  const std::vector<double>& times() const { return time_; }
-  std::size_t memory_bytes() const { return time_.capacity() * sizeof(double) + tree_.capacity() * sizeof(std::uint32_t); }
+  std::uint32_t top() const { return node_[1].slot; }
+  double top_time() const { return node_[1].t; }
+  double time(std::uint32_t slot) const { return node_[leaves_ + slot].t; }
+  /// Every slot's time (leaves beyond the slots in use included, +inf).
+  std::vector<double> times() const {
+    std::vector<double> t(leaves_);
+    for (std::uint32_t s = 0; s < leaves_; ++s) t[s] = node_[leaves_ + s].t;
+    return t;
+  }
+  std::size_t memory_bytes() const { return node_.capacity() * sizeof(Node); }
 
  private:
-  std::uint32_t child(std::uint32_t node) const { return node >= leaves_ ? node - leaves_ : tree_[node]; }
-  std::uint32_t winner(std::uint32_t a, std::uint32_t b) const {
-    // (time, slot) order: a < b always holds for the left/right children of one node.
-    return time_[b] < time_[a] ? b : a;
+  static constexpr double kInf = std::numeric_limits<double>::infinity();
+  struct Node {
+    double t = kInf;
+    std::uint32_t slot = 0;
+  };
+  /// Winner of the sibling pair (left, left + 1): every slot under the left child is smaller than
+  /// every slot under the right one, so the left child wins ties.
+  Node match(std::uint32_t left) const { return node_[left + 1].t < node_[left].t ? node_[left + 1] : node_[left]; }
+  void rebuild() {
+    // With one leaf the leaf is the root (index 1) and there is nothing to play.
+    for (std::uint32_t p = leaves_ - 1; p >= 1; --p) node_[p] = match(2 * p);
   }
 
   std::uint32_t leaves_ = 1;
-  std::vector<double> time_;
-  std::vector<std::uint32_t> tree_;
+  std::vector<Node> node_;  ///< heap order: root at 1, children of p at 2p and 2p + 1, leaves from leaves_
 };
 
 }  // namespace lfo::sim

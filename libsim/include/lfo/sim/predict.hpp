@@ -6,6 +6,10 @@
 #include <cmath>
 #include <limits>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "lfo/sim/drive.hpp"
 #include "lfo/sim/vec3.hpp"
 
@@ -41,12 +45,23 @@ inline double next_event_quadratic(double f0, double f1, double f2) {
 /// τ = c/(−b + √disc) for b < 0 and disc > 0 (τ = 0 when already overlapped and approaching).
 inline double predict_pair(const Vec3& r_ij, const Vec3& v_ij, double sigma2 = 1.0) {
   const double b = dot(r_ij, v_ij);
-  if (b >= 0.0) return kNever;
   const double v2 = norm2(v_ij);
   const double c = norm2(r_ij) - sigma2;
   const double disc = b * b - v2 * c;
-  if (disc <= 0.0) return kNever;  // a miss (round-off may make a grazing disc < 0: also a miss)
+  // A hit needs b < 0 and disc > 0 (round-off may make a grazing disc < 0: a miss). In a dense
+  // fluid the sign of b is a coin flip and a mispredicted branch costs more than the square root,
+  // so the root is always computed and selected away for a miss — with SSE2 selects, which the
+  // compiler would otherwise turn back into branches. Same bits either way.
+#if defined(__SSE2__)
+  const __m128d zero = _mm_setzero_pd(), B = _mm_set_sd(b), D = _mm_set_sd(disc);
+  const __m128d root = _mm_sqrt_sd(zero, _mm_max_sd(D, zero));
+  const __m128d tau = _mm_max_sd(_mm_div_sd(_mm_set_sd(c), _mm_sub_sd(root, B)), zero);  // nonneg
+  const __m128d hit = _mm_and_pd(_mm_cmplt_sd(B, zero), _mm_cmpgt_sd(D, zero));
+  return _mm_cvtsd_f64(_mm_or_pd(_mm_and_pd(hit, tau), _mm_andnot_pd(hit, _mm_set_sd(kNever))));
+#else
+  if (b >= 0.0 || disc <= 0.0) return kNever;
   return nonneg(c / (-b + std::sqrt(disc)));
+#endif
 }
 
 /// Plane crossing of a coordinate moving linearly (physics.md §3.5): the gap f0 = distance to the

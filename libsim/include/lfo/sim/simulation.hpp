@@ -189,11 +189,14 @@ class Simulation {
   double eps_v_ = 1e-12;
   bool has_floor_ = true;
 
-  /// The hot part of a particle's state, one cache line: position and velocity at local time t.
+  /// The hot part of a particle's state, one cache line: position and velocity at local time t,
+  /// and the collision counter that validates the pair events predicted with it (read with the
+  /// position in every prediction, so it costs no extra cache line).
   struct alignas(64) Kinematics {
     Vec3 r;
     double t = 0.0;
     Vec3 v;
+    std::uint64_t ncoll = 0;
   };
 
   // Particle state (structure of arrays), valid at each particle's own time k_[i].t.
@@ -202,7 +205,6 @@ class Simulation {
   std::vector<std::uint32_t> id_, slot_of_;
   std::uint64_t next_reorder_ = 0;  ///< pair-collision count of the next renumbering
   std::vector<double> t_last_;  ///< TC clock: time of the last collision
-  std::vector<std::uint64_t> ncoll_;
   std::vector<std::int32_t> last_partner_;  ///< particle id, or kFloorPartner / kWallPartner − face
   std::vector<ParticleEvent> ev_;
   /// Second-earliest candidate of each particle and its time (lists mode): an invalidated pair
