@@ -20,6 +20,28 @@ constexpr std::int32_t kWallPartner = -10;  // − face
 constexpr std::int32_t kMaxCells = 1 << 26;
 constexpr std::uint64_t kZenoLimit = 10'000'000;  // events at one instant before we call it a Zeno loop
 
+/// The earliest and the second-earliest of a stream of (time, payload) candidates, exactly as a
+/// sequence of strict-`<` offers keeps them (the first offered wins a tie), but without a branch:
+/// in a dense fluid whether a pair enters the top two is unpredictable, and the mispredictions
+/// cost more than the selects.
+struct TopTwo {
+  double t1 = kNever, t2 = kNever;
+  std::uint32_t p1 = ~0u, p2 = ~0u;
+  void offer(double t, std::uint32_t p) {
+    const std::uint32_t m1 = 0u - static_cast<std::uint32_t>(t < t1), m2 = 0u - static_cast<std::uint32_t>(t < t2);
+#if defined(__SSE2__)
+    const __m128d T = _mm_set_sd(t), T1 = _mm_set_sd(t1), lt1 = _mm_cmplt_sd(T, T1);
+    t2 = _mm_cvtsd_f64(_mm_or_pd(_mm_and_pd(lt1, T1), _mm_andnot_pd(lt1, _mm_min_sd(T, _mm_set_sd(t2)))));
+    t1 = _mm_cvtsd_f64(_mm_min_sd(T, T1));
+#else
+    t2 = t < t1 ? t1 : (t < t2 ? t : t2);
+    t1 = t < t1 ? t : t1;
+#endif
+    p2 = (m1 & p1) | (~m1 & ((m2 & p) | (~m2 & p2)));
+    p1 = (m1 & p) | (~m1 & p1);
+  }
+};
+
 double min_image(double d, bool periodic, double L) {
   if (!periodic) return d;
   if (d > 0.5 * L) return d - L;
@@ -72,6 +94,9 @@ void Simulation::init(const ParticleStates& state, double t0) {
   if (n == 0 || state.v.size() != n || state.w.size() != n) throw std::invalid_argument("Simulation: inconsistent particle states");
   if (n >= static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()) - kGlobalSlots)
     throw std::invalid_argument("Simulation: too many particles");
+  if (lists_ && n > kIndexMask)
+    throw std::invalid_argument("Simulation: at most " + std::to_string(kIndexMask) +
+                                " particles with engine.neighbours = \"lists\" (use \"cells\")");
   k_.assign(n, Kinematics{});
   for (std::size_t i = 0; i < n; ++i) k_[i] = Kinematics{state.r[i], t0, state.v[i], 0};
   w_ = state.w;
@@ -139,13 +164,15 @@ void Simulation::reorder() {
   }
   if (lists_) {
     permute(R_);
-    std::vector<std::int32_t> lists(list_.size(), -1);
+    std::vector<std::uint32_t> lists(list_.size(), 0);
     std::vector<std::uint32_t> counts(n);
     for (std::uint32_t k = 0; k < n; ++k) {
       const std::uint32_t old = order[k];
       counts[k] = list_count_[old];
-      for (std::uint32_t m = 0; m < counts[k]; ++m)
-        lists[static_cast<std::size_t>(k) * cap_ + m] = newidx[list_[static_cast<std::size_t>(old) * cap_ + m]];
+      for (std::uint32_t m = 0; m < counts[k]; ++m) {
+        const std::uint32_t e = list_[static_cast<std::size_t>(old) * cap_ + m];
+        lists[static_cast<std::size_t>(k) * cap_ + m] = static_cast<std::uint32_t>(newidx[e & kIndexMask]) | (e & ~kIndexMask);
+      }
     }
     list_.swap(lists);
     list_count_.swap(counts);
@@ -215,7 +242,11 @@ void Simulation::cell_setup() {
     R_.resize(n);
     for (std::size_t i = 0; i < n; ++i) R_[i] = k_[i].r;
     list_count_.assign(n, 0);
-    list_.assign(n * cap_, -1);
+    list_.assign(n * cap_, 0);
+    for (std::uint32_t c = 0; c < 27; ++c) {
+      const double s[3] = {-1.0, 0.0, 1.0};
+      image_[c] = {s[c % 3] * (px_ ? Lx_ : 0.0), s[c / 3 % 3] * (py_ ? Ly_ : 0.0), s[c / 9] * (pz_ ? Lz_ : 0.0)};
+    }
     initial_build_ = true;
     for (std::uint32_t i = 0; i < n; ++i) build_list(i);
     initial_build_ = false;
@@ -371,40 +402,32 @@ void Simulation::predict(std::uint32_t i) {
   const double tau_i = now_ - k_[i].t;
   const Vec3 ri = flight_position(k_[i].r, k_[i].v, tau_i, g_);
   const Vec3 vi = flight_velocity(k_[i].v, tau_i, g_);
-  double best = kNever, second = kNever;
-  ParticleEvent ev, ev2;
-  // Keeps the earliest and the second-earliest candidate (every candidate is offered, so the
-  // second is the true runner-up: see repredict_invalid).
-  auto offer = [&](double tau, const ParticleEvent& e) {
-    if (tau < best) {
-      second = best, ev2 = ev;
-      best = tau, ev = e;
-    } else if (tau < second) {
-      second = tau, ev2 = e;
-    }
-  };
-
+  // The pairs first: the earliest two of them without a branch (TopTwo), then every other
+  // candidate through offer(), which keeps the earliest and the second-earliest (every candidate
+  // is offered, so the second is the true runner-up: see repredict_invalid).
+  TopTwo pairs;
   // One pair candidate: j's position extrapolated to now, shifted by its periodic image.
   auto consider = [&](std::int32_t j, const Vec3& rij, const Vec3& vij) {
-    const double tau = predict_pair(rij, vij);
-    if (tau >= second) return;
+    double tau = predict_pair(rij, vij);
     // Re-collision guard (physics.md §3.1) [PROPOSAL]: no immediate repeat with the last
-    // partner unless clearly approaching.
+    // partner unless clearly approaching (counted when it removes a candidate that would rank).
     if (tau == 0.0 && j == last_partner_[i] && dot(rij, vij) > -eps_v_) {
-      ++stats_.recollision_guard;
-      return;
+      if (pairs.t2 > 0.0) ++stats_.recollision_guard;
+      tau = kNever;
     }
-    offer(tau, {EventType::pair, 0, j, k_[j].ncoll});
+    pairs.offer(tau, static_cast<std::uint32_t>(j));
   };
   if (lists_) {
     // Neighbour lists: every particle whose list centre is within 1 + shell of i's.
-    const std::int32_t* list = &list_[static_cast<std::size_t>(i) * cap_];
+    const std::uint32_t* list = &list_[static_cast<std::size_t>(i) * cap_];
     for (std::uint32_t k = 0, nk = list_count_[i]; k < nk; ++k) {
-      const std::int32_t j = list[k];
+      const std::uint32_t e = list[k];
+      const auto j = static_cast<std::int32_t>(e & kIndexMask);
+      const Vec3& s = image_[e >> kImageShift];
       const Kinematics& kj = k_[j];
       const double tau_j = now_ - kj.t;
       const Vec3 rj = flight_position(kj.r, kj.v, tau_j, g_);
-      const Vec3 rij{min_image(ri.x - rj.x, px_, Lx_), min_image(ri.y - rj.y, py_, Ly_), min_image(ri.z - rj.z, pz_, Lz_)};
+      const Vec3 rij{ri.x - rj.x - s.x, ri.y - rj.y - s.y, ri.z - rj.z - s.z};
       consider(j, rij, vi - flight_velocity(kj.v, tau_j, g_));
     }
   } else {
@@ -419,6 +442,19 @@ void Simulation::predict(std::uint32_t i) {
       }
     });
   }
+  double best = pairs.t1, second = pairs.t2;
+  ParticleEvent ev, ev2;
+  auto pair_event = [&](std::uint32_t j) { return ParticleEvent{EventType::pair, 0, static_cast<std::int32_t>(j), k_[j].ncoll}; };
+  if (best < kNever) ev = pair_event(pairs.p1);
+  if (second < kNever) ev2 = pair_event(pairs.p2);
+  auto offer = [&](double tau, const ParticleEvent& e) {
+    if (tau < best) {
+      second = best, ev2 = ev;
+      best = tau, ev = e;
+    } else if (tau < second) {
+      second = tau, ev2 = e;
+    }
+  };
 
   // Side walls (physics.md §3.5): from the boundary cells, or always with lists (four divisions).
   // The gap's rate is the velocity component along the wall's inward normal.
@@ -637,7 +673,8 @@ void Simulation::check_particle(std::uint32_t i) const {
     if (1.0 - norm(d) > kTol) fail("overlaps particle " + std::to_string(j) + " by " + std::to_string(1.0 - norm(d)));
   };
   if (lists_) {
-    for (std::uint32_t k = 0; k < list_count_[i]; ++k) check(list_[static_cast<std::size_t>(i) * cap_ + k]);
+    for (std::uint32_t k = 0; k < list_count_[i]; ++k)
+      check(static_cast<std::int32_t>(list_[static_cast<std::size_t>(i) * cap_ + k] & kIndexMask));
   } else {
     for_each_neighbour_cell(cx_[i], cy_[i], cz_[i], [&](std::uint32_t cell, double, double, double) {
       for (std::int32_t j = head_[cell]; j >= 0; j = next_[j]) check(j);
@@ -778,16 +815,16 @@ void Simulation::process_cell(std::uint32_t i, std::uint8_t face) {
 // particles that touch are always in each other's lists. Cells index the list centres, which
 // move only at renewals: no cell-crossing events.
 // ---------------------------------------------------------------------------------------------
-void Simulation::list_add(std::uint32_t i, std::uint32_t j) {
+void Simulation::list_add(std::uint32_t i, std::uint32_t entry) {
   if (list_count_[i] == cap_) grow_list_capacity();
-  list_[static_cast<std::size_t>(i) * cap_ + list_count_[i]++] = static_cast<std::int32_t>(j);
+  list_[static_cast<std::size_t>(i) * cap_ + list_count_[i]++] = entry;
 }
 
 void Simulation::list_remove(std::uint32_t i, std::uint32_t j) {
-  std::int32_t* list = &list_[static_cast<std::size_t>(i) * cap_];
+  std::uint32_t* list = &list_[static_cast<std::size_t>(i) * cap_];
   const std::uint32_t n = list_count_[i];
   for (std::uint32_t k = 0; k < n; ++k)
-    if (list[k] == static_cast<std::int32_t>(j)) {
+    if ((list[k] & kIndexMask) == j) {
       list[k] = list[n - 1];
       --list_count_[i];
       return;
@@ -797,7 +834,7 @@ void Simulation::list_remove(std::uint32_t i, std::uint32_t j) {
 void Simulation::grow_list_capacity() {
   // Rare (a dense pocket beyond the capacity): double it and re-lay the lists.
   const std::uint32_t cap = 2 * cap_;
-  std::vector<std::int32_t> grown(k_.size() * cap, -1);
+  std::vector<std::uint32_t> grown(k_.size() * cap, 0);
   for (std::size_t i = 0; i < k_.size(); ++i)
     std::copy_n(&list_[i * cap_], list_count_[i], &grown[i * cap]);
   list_.swap(grown);
@@ -806,18 +843,32 @@ void Simulation::grow_list_capacity() {
 
 void Simulation::build_list(std::uint32_t i) {
   // Adds every j in the 27 cells around i's centre whose centre is within 1 + shell; j > i only
-  // during the initial build (list_count_ of i is then still partial), all j at renewals.
+  // during the initial build (list_count_ of i is then still partial), all j at renewals. The
+  // distance test is a coin flip (about 1 candidate in 5 is kept), so the candidates are written
+  // unconditionally and the kept ones counted, without a branch; the lists are filled afterwards.
   const Vec3 Ri = R_[i];
+  // Half box lengths of the periodic axes (+inf for the others: no image there).
+  const double hx = px_ ? 0.5 * Lx_ : kNever, hy = py_ ? 0.5 * Ly_ : kNever, hz = pz_ ? 0.5 * Lz_ : kNever;
+  std::uint32_t kept = 0;
   for_each_neighbour_cell(cx_[i], cy_[i], cz_[i], [&](std::uint32_t cell, double, double, double) {
     for (std::int32_t j = head_[cell]; j >= 0; j = next_[j]) {
       if (static_cast<std::uint32_t>(j) == i || (initial_build_ && static_cast<std::uint32_t>(j) < i)) continue;
-      const Vec3 d{min_image(Ri.x - R_[j].x, px_, Lx_), min_image(Ri.y - R_[j].y, py_, Ly_), min_image(Ri.z - R_[j].z, pz_, Lz_)};
-      if (norm2(d) < list_radius2_) {
-        list_add(i, static_cast<std::uint32_t>(j));
-        list_add(static_cast<std::uint32_t>(j), i);
-      }
+      const Vec3 d = Ri - R_[j];
+      // The minimum image: s = +1 beyond half the box, −1 below minus half.
+      const int sx = (d.x > hx) - (d.x < -hx), sy = (d.y > hy) - (d.y < -hy), sz = (d.z > hz) - (d.z < -hz);
+      const auto code = static_cast<std::uint32_t>((sx + 1) + 3 * (sy + 1) + 9 * (sz + 1));
+      const Vec3 dm = d - image_[code];
+      if (kept == candidates_.size()) candidates_.resize(2 * candidates_.size() + 64);
+      candidates_[kept] = static_cast<std::uint32_t>(j) | code << kImageShift;
+      kept += norm2(dm) < list_radius2_ ? 1u : 0u;
     }
   });
+  for (std::uint32_t m = 0; m < kept; ++m) {
+    const std::uint32_t e = candidates_[m];
+    list_add(i, e);
+    // j sees i through the opposite image: code c ↦ 26 − c.
+    list_add(e & kIndexMask, i | (26u - (e >> kImageShift)) << kImageShift);
+  }
 }
 
 void Simulation::process_neighbour_list(std::uint32_t i) {
@@ -828,7 +879,7 @@ void Simulation::process_neighbour_list(std::uint32_t i) {
   if (py_) r.y -= r.y >= Ly_ ? Ly_ : r.y < 0.0 ? -Ly_ : 0.0;
   if (pz_) r.z -= r.z >= Lz_ ? Lz_ : r.z < 0.0 ? -Lz_ : 0.0;
   for (std::uint32_t k = 0, n = list_count_[i]; k < n; ++k)
-    list_remove(static_cast<std::uint32_t>(list_[static_cast<std::size_t>(i) * cap_ + k]), i);
+    list_remove(list_[static_cast<std::size_t>(i) * cap_ + k] & kIndexMask, i);
   list_count_[i] = 0;
   cell_remove(i);
   R_[i] = r;

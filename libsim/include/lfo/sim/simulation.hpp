@@ -150,7 +150,10 @@ class Simulation {
   void process_cell(std::uint32_t i, std::uint8_t face);
   void process_neighbour_list(std::uint32_t i);
   void build_list(std::uint32_t i);
-  void list_add(std::uint32_t i, std::uint32_t j);
+  static constexpr unsigned kImageShift = 26;
+  static constexpr std::uint32_t kIndexMask = (1u << kImageShift) - 1;
+  static constexpr std::uint32_t kNoImage = 13;  ///< image code of s = (0, 0, 0)
+  void list_add(std::uint32_t i, std::uint32_t entry);
   void list_remove(std::uint32_t i, std::uint32_t j);
   void grow_list_capacity();
   void process_segment();
@@ -219,7 +222,13 @@ class Simulation {
   double floor_reach_ = 0.0;    ///< list centres at or below this height may reach the floor
   std::vector<Vec3> R_;
   std::vector<std::uint32_t> list_count_;
-  std::vector<std::int32_t> list_;
+  /// A list entry holds the neighbour's index in its low kImageShift bits and, above them, the code
+  /// (s_x + 1) + 3 (s_y + 1) + 9 (s_z + 1) of its periodic image s: r_ij = r_i − r_j − image_[code].
+  /// The image is fixed from the list centres at the renewal (a particle's position is wrapped
+  /// only then), so a prediction needs no minimum-image test.
+  std::vector<std::uint32_t> list_;
+  std::vector<std::uint32_t> candidates_;  ///< build_list's scratch
+  std::array<Vec3, 27> image_{};
   std::uint32_t cap_ = 32;
   bool initial_build_ = false;
 
