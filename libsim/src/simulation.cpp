@@ -100,14 +100,10 @@ void Simulation::init(const ParticleStates& state, double t0) {
   k_.assign(n, Kinematics{});
   for (std::size_t i = 0; i < n; ++i) k_[i] = Kinematics{state.r[i], t0, state.v[i], 0};
   w_ = state.w;
-  t_last_.assign(n, -std::numeric_limits<double>::infinity());
-  last_partner_.assign(n, -1);
-  ev_.assign(n, ParticleEvent{});
-  ev2_.assign(n, ParticleEvent{});
+  book_.assign(n, Book{});
   id_.resize(n);
   slot_of_.resize(n);
   for (std::uint32_t i = 0; i < n; ++i) id_[i] = slot_of_[i] = i;
-  t2_.assign(n, std::numeric_limits<double>::quiet_NaN());
   now_ = t0;
   segment_ = drive_.moving() ? drive_.segment_index(t0) : 0;
   cell_setup();
@@ -147,35 +143,28 @@ void Simulation::reorder() {
   for (std::uint32_t k = 0; k < n; ++k) times[k + kGlobalSlots] = calendar_.time(order[k] + kGlobalSlots);
   permute(k_);
   permute(w_);
-  permute(t_last_);
-  permute(last_partner_);
-  permute(ev_);
-  permute(ev2_);
-  permute(t2_);
+  permute(book_);
   permute(id_);
   permute(cx_);
   permute(cy_);
   permute(cz_);
   for (std::uint32_t k = 0; k < n; ++k) {
-    if (last_partner_[k] >= 0) last_partner_[k] = newidx[last_partner_[k]];
-    if (ev_[k].partner >= 0) ev_[k].partner = newidx[ev_[k].partner];
-    if (ev2_[k].partner >= 0) ev2_[k].partner = newidx[ev2_[k].partner];
+    if (book_[k].last_partner >= 0) book_[k].last_partner = newidx[book_[k].last_partner];
+    if (book_[k].ev.partner >= 0) book_[k].ev.partner = newidx[book_[k].ev.partner];
+    if (book_[k].ev2.partner >= 0) book_[k].ev2.partner = newidx[book_[k].ev2.partner];
     slot_of_[id_[k]] = k;
   }
   if (lists_) {
     permute(R_);
     std::vector<std::uint32_t> lists(list_.size(), 0);
-    std::vector<std::uint32_t> counts(n);
     for (std::uint32_t k = 0; k < n; ++k) {
       const std::uint32_t old = order[k];
-      counts[k] = list_count_[old];
-      for (std::uint32_t m = 0; m < counts[k]; ++m) {
+      for (std::uint32_t m = 0; m < book_[k].list_count; ++m) {
         const std::uint32_t e = list_[static_cast<std::size_t>(old) * cap_ + m];
         lists[static_cast<std::size_t>(k) * cap_ + m] = static_cast<std::uint32_t>(newidx[e & kIndexMask]) | (e & ~kIndexMask);
       }
     }
     list_.swap(lists);
-    list_count_.swap(counts);
   }
   std::fill(head_.begin(), head_.end(), -1);
   for (std::uint32_t k = n; k-- > 0;) cell_insert(k);  // descending: each cell's list ascends
@@ -241,7 +230,7 @@ void Simulation::cell_setup() {
   if (lists_) {
     R_.resize(n);
     for (std::size_t i = 0; i < n; ++i) R_[i] = k_[i].r;
-    list_count_.assign(n, 0);
+    for (Book& b : book_) b.list_count = 0;
     list_.assign(n * cap_, 0);
     for (std::uint32_t c = 0; c < 27; ++c) {
       const double s[3] = {-1.0, 0.0, 1.0};
@@ -337,8 +326,8 @@ void Simulation::save_state(io::BlobWriter& w) const {
   w.put(static_cast<std::uint64_t>(k_.size()));
   w.put(now_), w.put(segment_), w.put(sample_k_), w.put(zeno_time_), w.put(zeno_count_), w.put(next_reorder_);
   w.put(stats_);
-  w.put(k_), w.put(w_), w.put(t_last_), w.put(last_partner_), w.put(ev_), w.put(ev2_), w.put(t2_);
-  w.put(id_), w.put(slot_of_), w.put(R_), w.put(list_count_), w.put(list_), w.put(cap_);
+  w.put(k_), w.put(w_), w.put(book_);
+  w.put(id_), w.put(slot_of_), w.put(R_), w.put(list_), w.put(cap_);
   w.put(nz_), w.put(head_), w.put(next_), w.put(prev_), w.put(cx_), w.put(cy_), w.put(cz_);
   w.put(calendar_.times());
 }
@@ -349,8 +338,8 @@ void Simulation::restore_state(io::BlobReader& r) {
   if (n != k_.size()) throw std::runtime_error("checkpoint holds " + std::to_string(n) + " particles, the config " + std::to_string(k_.size()));
   r.get(now_), r.get(segment_), r.get(sample_k_), r.get(zeno_time_), r.get(zeno_count_), r.get(next_reorder_);
   r.get(stats_);
-  r.get(k_), r.get(w_), r.get(t_last_), r.get(last_partner_), r.get(ev_), r.get(ev2_), r.get(t2_);
-  r.get(id_), r.get(slot_of_), r.get(R_), r.get(list_count_), r.get(list_), r.get(cap_);
+  r.get(k_), r.get(w_), r.get(book_);
+  r.get(id_), r.get(slot_of_), r.get(R_), r.get(list_), r.get(cap_);
   r.get(nz_), r.get(head_), r.get(next_), r.get(prev_), r.get(cx_), r.get(cy_), r.get(cz_);
   std::vector<double> times;
   r.get(times);
@@ -364,8 +353,7 @@ void Simulation::restore_state(io::BlobReader& r) {
 
 std::size_t Simulation::memory_bytes() const {
   auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
-  return bytes(k_) + bytes(w_) + bytes(t_last_) + bytes(last_partner_) + bytes(ev_) + bytes(ev2_) +
-         bytes(t2_) + bytes(R_) + bytes(list_count_) + bytes(list_) + bytes(head_) + bytes(next_) + bytes(prev_) +
+  return bytes(k_) + bytes(w_) + bytes(book_) + bytes(R_) + bytes(list_) + bytes(head_) + bytes(next_) + bytes(prev_) +
          bytes(cx_) + bytes(cy_) + bytes(cz_) + calendar_.memory_bytes();
 }
 
@@ -411,7 +399,7 @@ void Simulation::predict(std::uint32_t i) {
     double tau = predict_pair(rij, vij);
     // Re-collision guard (physics.md §3.1) [PROPOSAL]: no immediate repeat with the last
     // partner unless clearly approaching (counted when it removes a candidate that would rank).
-    if (tau == 0.0 && j == last_partner_[i] && dot(rij, vij) > -eps_v_) {
+    if (tau == 0.0 && j == book_[i].last_partner && dot(rij, vij) > -eps_v_) {
       if (pairs.t2 > 0.0) ++stats_.recollision_guard;
       tau = kNever;
     }
@@ -420,7 +408,9 @@ void Simulation::predict(std::uint32_t i) {
   if (lists_) {
     // Neighbour lists: every particle whose list centre is within 1 + shell of i's.
     const std::uint32_t* list = &list_[static_cast<std::size_t>(i) * cap_];
-    for (std::uint32_t k = 0, nk = list_count_[i]; k < nk; ++k) {
+    const std::uint32_t nk = book_[i].list_count;
+    for (std::uint32_t k = 0; k < nk; ++k) __builtin_prefetch(&k_[list[k] & kIndexMask]);
+    for (std::uint32_t k = 0; k < nk; ++k) {
       const std::uint32_t e = list[k];
       const auto j = static_cast<std::int32_t>(e & kIndexMask);
       const Vec3& s = image_[e >> kImageShift];
@@ -531,9 +521,9 @@ void Simulation::predict(std::uint32_t i) {
     }
   }
 
-  ev_[i] = ev;
-  ev2_[i] = ev2;
-  t2_[i] = now_ + second;
+  book_[i].ev = ev;
+  book_[i].ev2 = ev2;
+  book_[i].t2 = now_ + second;
   calendar_.set(i + kGlobalSlots, now_ + best);
 }
 
@@ -543,33 +533,33 @@ void Simulation::repredict_invalid(std::uint32_t i) {
   // so i's next event is the earlier of its runner-up and the re-predicted pair (i, j) —
   // provided the runner-up is known and still valid (lists mode only: cells need the image
   // from the cell offset, physics.md §9.2).
-  const ParticleEvent second = ev2_[i];
-  const double t2 = t2_[i];
+  const ParticleEvent second = book_[i].ev2;
+  const double t2 = book_[i].t2;
   const bool known = lists_ && !std::isnan(t2) &&
                      (second.type != EventType::pair || k_[second.partner].ncoll == second.partner_ncoll);
   if (!known) {
     predict(i);
     return;
   }
-  const auto j = static_cast<std::uint32_t>(ev_[i].partner);
+  const auto j = static_cast<std::uint32_t>(book_[i].ev.partner);
   const Kinematics &ki = k_[i], &kj = k_[j];
   const double tau_i = now_ - ki.t, tau_j = now_ - kj.t;
   const Vec3 ri = flight_position(ki.r, ki.v, tau_i, g_), rj = flight_position(kj.r, kj.v, tau_j, g_);
   const Vec3 rij{min_image(ri.x - rj.x, px_, Lx_), min_image(ri.y - rj.y, py_, Ly_), min_image(ri.z - rj.z, pz_, Lz_)};
   const Vec3 vij = flight_velocity(ki.v, tau_i, g_) - flight_velocity(kj.v, tau_j, g_);
   double tau = predict_pair(rij, vij);
-  if (tau == 0.0 && static_cast<std::int32_t>(j) == last_partner_[i] && dot(rij, vij) > -eps_v_) {
+  if (tau == 0.0 && static_cast<std::int32_t>(j) == book_[i].last_partner && dot(rij, vij) > -eps_v_) {
     ++stats_.recollision_guard;
     tau = kNever;
   }
   if (now_ + tau < t2) {
     // The pair stays first; the runner-up is unchanged.
-    ev_[i] = {EventType::pair, 0, static_cast<std::int32_t>(j), k_[j].ncoll};
+    book_[i].ev = {EventType::pair, 0, static_cast<std::int32_t>(j), k_[j].ncoll};
     calendar_.set(i + kGlobalSlots, now_ + tau);
   } else {
     // The runner-up moves up; the new runner-up is unknown (the next invalidation re-predicts).
-    ev_[i] = second;
-    t2_[i] = std::numeric_limits<double>::quiet_NaN();
+    book_[i].ev = second;
+    book_[i].t2 = std::numeric_limits<double>::quiet_NaN();
     calendar_.set(i + kGlobalSlots, t2);
   }
 }
@@ -629,7 +619,7 @@ void Simulation::step() {
     return;
   }
   const std::uint32_t i = slot - kGlobalSlots;
-  const ParticleEvent ev = ev_[i];
+  const ParticleEvent ev = book_[i].ev;
   EventType type = ev.type;
   if (type == EventType::pair && k_[ev.partner].ncoll != ev.partner_ncoll) type = EventType::invalid;
   ++stats_.events_by_type[static_cast<std::size_t>(type)];  // the one place events are counted
@@ -673,7 +663,7 @@ void Simulation::check_particle(std::uint32_t i) const {
     if (1.0 - norm(d) > kTol) fail("overlaps particle " + std::to_string(j) + " by " + std::to_string(1.0 - norm(d)));
   };
   if (lists_) {
-    for (std::uint32_t k = 0; k < list_count_[i]; ++k)
+    for (std::uint32_t k = 0; k < book_[i].list_count; ++k)
       check(static_cast<std::int32_t>(list_[static_cast<std::size_t>(i) * cap_ + k] & kIndexMask));
   } else {
     for_each_neighbour_cell(cx_[i], cy_[i], cz_[i], [&](std::uint32_t cell, double, double, double) {
@@ -691,13 +681,13 @@ void Simulation::advance_particle(std::uint32_t i) {
 
 void Simulation::record_contact(std::uint32_t i, const Impulse& imp) {
   ++k_[i].ncoll;
-  t_last_[i] = now_;
+  book_[i].t_last = now_;
   stats_.energy.dissipation += imp.dissipated;
   if (imp.sliding) ++stats_.sliding;
 }
 
 void Simulation::process_pair(std::uint32_t i) {
-  const std::uint32_t j = static_cast<std::uint32_t>(ev_[i].partner);
+  const std::uint32_t j = static_cast<std::uint32_t>(book_[i].ev.partner);
   advance_particle(i);
   advance_particle(j);
   const Vec3 rij{min_image(k_[i].r.x - k_[j].r.x, px_, Lx_), min_image(k_[i].r.y - k_[j].r.y, py_, Ly_),
@@ -706,7 +696,7 @@ void Simulation::process_pair(std::uint32_t i) {
   const Vec3 n = (1.0 / dist) * rij;  // from j to i (physics.md §4.1)
   // TC model (physics.md §5): elastic if either partner collided less than t_c ago.
   const double tc = params_.collision.t_c;
-  const bool elastic = now_ - t_last_[i] < tc || now_ - t_last_[j] < tc;
+  const bool elastic = now_ - book_[i].t_last < tc || now_ - book_[j].t_last < tc;
   SphereVelocity si{k_[i].v, w_[i]}, sj{k_[j].v, w_[j]};
   const Impulse imp = collide_spheres(si, sj, n, kRadius, pair_law_, elastic, params_.collision.tc_tangential);
   if (!imp.approaching) {
@@ -719,8 +709,8 @@ void Simulation::process_pair(std::uint32_t i) {
   k_[j].v = sj.v, w_[j] = sj.w;
   record_contact(i, imp);
   record_contact(j, Impulse{});  // its dissipation is the pair's, counted once
-  last_partner_[i] = static_cast<std::int32_t>(j);
-  last_partner_[j] = static_cast<std::int32_t>(i);
+  book_[i].last_partner = static_cast<std::int32_t>(j);
+  book_[j].last_partner = static_cast<std::int32_t>(i);
   ++stats_.pair_collisions;
   if (elastic) ++stats_.tc_elastic;
   stats_.max_overlap = std::max(stats_.max_overlap, 1.0 - dist);
@@ -735,7 +725,7 @@ void Simulation::process_pair(std::uint32_t i) {
 void Simulation::process_floor(std::uint32_t i) {
   advance_particle(i);
   const WallState w = wall();
-  const bool elastic = now_ - t_last_[i] < params_.wall_collision.t_c;
+  const bool elastic = now_ - book_[i].t_last < params_.wall_collision.t_c;
   SphereVelocity si{k_[i].v, w_[i]};
   const Impulse imp = collide_wall(si, Vec3{0.0, 0.0, 1.0}, Vec3{0.0, 0.0, w.v}, kRadius, wall_law_, elastic,
                                    params_.wall_collision.tc_tangential);
@@ -759,7 +749,7 @@ void Simulation::process_floor(std::uint32_t i) {
     }
   }
   record_contact(i, imp);
-  last_partner_[i] = kFloorPartner;
+  book_[i].last_partner = kFloorPartner;
   predict(i);
 }
 
@@ -769,7 +759,7 @@ void Simulation::process_side_wall(std::uint32_t i, std::uint8_t face) {
   // Normal into the box (physics.md §4.4); the side walls move with the box: v_wall = v_w ẑ.
   const double sign = (face & 1) ? -1.0 : 1.0;
   const Vec3 n = face < 2 ? Vec3{sign, 0.0, 0.0} : Vec3{0.0, sign, 0.0};
-  const bool elastic = now_ - t_last_[i] < params_.wall_collision.t_c;
+  const bool elastic = now_ - book_[i].t_last < params_.wall_collision.t_c;
   SphereVelocity si{k_[i].v, w_[i]};
   const Impulse imp = collide_wall(si, n, Vec3{0.0, 0.0, w.v}, kRadius, wall_law_, elastic,
                                    params_.wall_collision.tc_tangential);
@@ -781,7 +771,7 @@ void Simulation::process_side_wall(std::uint32_t i, std::uint8_t face) {
     if (elastic) ++stats_.tc_elastic;
   }
   record_contact(i, imp);
-  last_partner_[i] = kWallPartner - face;
+  book_[i].last_partner = kWallPartner - face;
   predict(i);
 }
 
@@ -816,17 +806,17 @@ void Simulation::process_cell(std::uint32_t i, std::uint8_t face) {
 // move only at renewals: no cell-crossing events.
 // ---------------------------------------------------------------------------------------------
 void Simulation::list_add(std::uint32_t i, std::uint32_t entry) {
-  if (list_count_[i] == cap_) grow_list_capacity();
-  list_[static_cast<std::size_t>(i) * cap_ + list_count_[i]++] = entry;
+  if (book_[i].list_count == cap_) grow_list_capacity();
+  list_[static_cast<std::size_t>(i) * cap_ + book_[i].list_count++] = entry;
 }
 
 void Simulation::list_remove(std::uint32_t i, std::uint32_t j) {
   std::uint32_t* list = &list_[static_cast<std::size_t>(i) * cap_];
-  const std::uint32_t n = list_count_[i];
+  const std::uint32_t n = book_[i].list_count;
   for (std::uint32_t k = 0; k < n; ++k)
     if ((list[k] & kIndexMask) == j) {
       list[k] = list[n - 1];
-      --list_count_[i];
+      --book_[i].list_count;
       return;
     }
 }
@@ -836,14 +826,14 @@ void Simulation::grow_list_capacity() {
   const std::uint32_t cap = 2 * cap_;
   std::vector<std::uint32_t> grown(k_.size() * cap, 0);
   for (std::size_t i = 0; i < k_.size(); ++i)
-    std::copy_n(&list_[i * cap_], list_count_[i], &grown[i * cap]);
+    std::copy_n(&list_[i * cap_], book_[i].list_count, &grown[i * cap]);
   list_.swap(grown);
   cap_ = cap;
 }
 
 void Simulation::build_list(std::uint32_t i) {
   // Adds every j in the 27 cells around i's centre whose centre is within 1 + shell; j > i only
-  // during the initial build (list_count_ of i is then still partial), all j at renewals. The
+  // during the initial build (i's list count is then still partial), all j at renewals. The
   // distance test is a coin flip (about 1 candidate in 5 is kept), so the candidates are written
   // unconditionally and the kept ones counted, without a branch; the lists are filled afterwards.
   const Vec3 Ri = R_[i];
@@ -878,9 +868,9 @@ void Simulation::process_neighbour_list(std::uint32_t i) {
   if (px_) r.x -= r.x >= Lx_ ? Lx_ : r.x < 0.0 ? -Lx_ : 0.0;
   if (py_) r.y -= r.y >= Ly_ ? Ly_ : r.y < 0.0 ? -Ly_ : 0.0;
   if (pz_) r.z -= r.z >= Lz_ ? Lz_ : r.z < 0.0 ? -Lz_ : 0.0;
-  for (std::uint32_t k = 0, n = list_count_[i]; k < n; ++k)
+  for (std::uint32_t k = 0, n = book_[i].list_count; k < n; ++k)
     list_remove(list_[static_cast<std::size_t>(i) * cap_ + k] & kIndexMask, i);
-  list_count_[i] = 0;
+  book_[i].list_count = 0;
   cell_remove(i);
   R_[i] = r;
   locate_cell(i, r);
@@ -905,11 +895,11 @@ void Simulation::process_segment() {
           const double tau = predict_floor(i, flight_position(k_[i].r, k_[i].v, tau_i, g_), flight_velocity(k_[i].v, tau_i, g_), kNever);
           const double t_floor = now_ + tau, t_best = calendar_.time(i + kGlobalSlots);
           if (t_floor < t_best) {
-            ev2_[i] = ev_[i], t2_[i] = t_best;
-            ev_[i] = {EventType::floor, 0, -1, 0};
+            book_[i].ev2 = book_[i].ev, book_[i].t2 = t_best;
+            book_[i].ev = {EventType::floor, 0, -1, 0};
             calendar_.set(i + kGlobalSlots, t_floor);
-          } else if (t_floor < t2_[i]) {
-            ev2_[i] = {EventType::floor, 0, -1, 0}, t2_[i] = t_floor;
+          } else if (t_floor < book_[i].t2) {
+            book_[i].ev2 = {EventType::floor, 0, -1, 0}, book_[i].t2 = t_floor;
           }
         }
 }

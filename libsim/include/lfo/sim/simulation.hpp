@@ -207,13 +207,18 @@ class Simulation {
   std::vector<Vec3> w_;
   std::vector<std::uint32_t> id_, slot_of_;
   std::uint64_t next_reorder_ = 0;  ///< pair-collision count of the next renumbering
-  std::vector<double> t_last_;  ///< TC clock: time of the last collision
-  std::vector<std::int32_t> last_partner_;  ///< particle id, or kFloorPartner / kWallPartner − face
-  std::vector<ParticleEvent> ev_;
-  /// Second-earliest candidate of each particle and its time (lists mode): an invalidated pair
-  /// event then needs only that one pair re-predicted, not the whole neighbourhood. NaN: unknown.
-  std::vector<ParticleEvent> ev2_;
-  std::vector<double> t2_;
+  /// A particle's event bookkeeping, one cache line (read and written together at its events).
+  struct alignas(64) Book {
+    ParticleEvent ev;   ///< the earliest event (its time is the calendar's)
+    /// Second-earliest candidate and its time (lists mode): an invalidated pair event then needs
+    /// only that one pair re-predicted, not the whole neighbourhood. NaN: unknown.
+    ParticleEvent ev2;
+    double t2 = std::numeric_limits<double>::quiet_NaN();
+    double t_last = -std::numeric_limits<double>::infinity();  ///< TC clock: time of the last collision
+    std::int32_t last_partner = -1;  ///< particle index, or kFloorPartner / kWallPartner − face
+    std::uint32_t list_count = 0;    ///< entries in the neighbour list (lists mode)
+  };
+  std::vector<Book> book_;
 
   // Neighbour lists (engine.neighbours = "lists"): centres R, flat lists of capacity cap_.
   bool lists_ = true;
@@ -221,7 +226,6 @@ class Simulation {
   double list_radius2_ = 1.69;  ///< (1 + shell)²
   double floor_reach_ = 0.0;    ///< list centres at or below this height may reach the floor
   std::vector<Vec3> R_;
-  std::vector<std::uint32_t> list_count_;
   /// A list entry holds the neighbour's index in its low kImageShift bits and, above them, the code
   /// (s_x + 1) + 3 (s_y + 1) + 9 (s_z + 1) of its periodic image s: r_ij = r_i − r_j − image_[code].
   /// The image is fixed from the list centres at the renewal (a particle's position is wrapped
