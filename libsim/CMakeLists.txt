@@ -10,6 +10,7 @@ add_library(lfo_sim
   src/drive.cpp
   src/lattice.cpp
   src/params.cpp
+  src/pair_kernel.cpp
   src/predict.cpp
   src/simulation.cpp
   src/io/files.cpp

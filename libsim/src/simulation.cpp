@@ -2,11 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <string_view>
 #include <stdexcept>
 #include <string>
 
 #include "lfo/sim/kinematics.hpp"
 #include "lfo/sim/predict.hpp"
+#include "pair_kernel.hpp"
 
 namespace lfo::sim {
 namespace {
@@ -232,10 +235,17 @@ void Simulation::cell_setup() {
     for (std::size_t i = 0; i < n; ++i) R_[i] = k_[i].r;
     for (Book& b : book_) b.list_count = 0;
     list_.assign(n * cap_, 0);
+    pair_tau_.assign(cap_ + 4, 0.0);
+    pair_b_.assign(cap_ + 4, 0.0);
     for (std::uint32_t c = 0; c < 27; ++c) {
       const double s[3] = {-1.0, 0.0, 1.0};
-      image_[c] = {s[c % 3] * (px_ ? Lx_ : 0.0), s[c / 3 % 3] * (py_ ? Ly_ : 0.0), s[c / 9] * (pz_ ? Lz_ : 0.0)};
+      image_[4 * c] = s[c % 3] * (px_ ? Lx_ : 0.0);
+      image_[4 * c + 1] = s[c / 3 % 3] * (py_ ? Ly_ : 0.0);
+      image_[4 * c + 2] = s[c / 9] * (pz_ ? Lz_ : 0.0);
+      image_[4 * c + 3] = 0.0;
     }
+    const char* simd = std::getenv("LFO_SIMD");
+    avx_ = detail::cpu_has_avx() && !(simd && std::string_view(simd) == "off");
     initial_build_ = true;
     for (std::uint32_t i = 0; i < n; ++i) build_list(i);
     initial_build_ = false;
@@ -340,6 +350,8 @@ void Simulation::restore_state(io::BlobReader& r) {
   r.get(stats_);
   r.get(k_), r.get(w_), r.get(book_);
   r.get(id_), r.get(slot_of_), r.get(R_), r.get(list_), r.get(cap_);
+  pair_tau_.assign(cap_ + 4, 0.0);
+  pair_b_.assign(cap_ + 4, 0.0);
   r.get(nz_), r.get(head_), r.get(next_), r.get(prev_), r.get(cx_), r.get(cy_), r.get(cz_);
   std::vector<double> times;
   r.get(times);
@@ -407,18 +419,25 @@ void Simulation::predict(std::uint32_t i) {
   };
   if (lists_) {
     // Neighbour lists: every particle whose list centre is within 1 + shell of i's.
+    // The contact times first (pair_kernel.hpp: all of them, 4 at a time with AVX), then the
+    // guard and the selection in list order.
     const std::uint32_t* list = &list_[static_cast<std::size_t>(i) * cap_];
     const std::uint32_t nk = book_[i].list_count;
     for (std::uint32_t k = 0; k < nk; ++k) __builtin_prefetch(&k_[list[k] & kIndexMask]);
+    const detail::PairLoop loop{&k_[0].r.x, sizeof(Kinematics) / sizeof(double), list, nk, kImageShift, image_.data(),
+                                now_, g_, ri, vi};
+    if (avx_) detail::pair_times_avx(loop, pair_tau_.data(), pair_b_.data());
+    else detail::pair_times_scalar(loop, pair_tau_.data(), pair_b_.data());
+    const std::int32_t last = book_[i].last_partner;
     for (std::uint32_t k = 0; k < nk; ++k) {
-      const std::uint32_t e = list[k];
-      const auto j = static_cast<std::int32_t>(e & kIndexMask);
-      const Vec3& s = image_[e >> kImageShift];
-      const Kinematics& kj = k_[j];
-      const double tau_j = now_ - kj.t;
-      const Vec3 rj = flight_position(kj.r, kj.v, tau_j, g_);
-      const Vec3 rij{ri.x - rj.x - s.x, ri.y - rj.y - s.y, ri.z - rj.z - s.z};
-      consider(j, rij, vi - flight_velocity(kj.v, tau_j, g_));
+      const auto j = static_cast<std::int32_t>(list[k] & kIndexMask);
+      double tau = pair_tau_[k];
+      // Re-collision guard, as in consider().
+      if (tau == 0.0 && j == last && pair_b_[k] > -eps_v_) {
+        if (pairs.t2 > 0.0) ++stats_.recollision_guard;
+        tau = kNever;
+      }
+      pairs.offer(tau, static_cast<std::uint32_t>(j));
     }
   } else {
     // The 27 surrounding cells (fewer at walls); periodic images from the cell offset.
@@ -829,6 +848,8 @@ void Simulation::grow_list_capacity() {
     std::copy_n(&list_[i * cap_], book_[i].list_count, &grown[i * cap]);
   list_.swap(grown);
   cap_ = cap;
+  pair_tau_.resize(cap_ + 4);
+  pair_b_.resize(cap_ + 4);
 }
 
 void Simulation::build_list(std::uint32_t i) {
@@ -847,7 +868,7 @@ void Simulation::build_list(std::uint32_t i) {
       // The minimum image: s = +1 beyond half the box, −1 below minus half.
       const int sx = (d.x > hx) - (d.x < -hx), sy = (d.y > hy) - (d.y < -hy), sz = (d.z > hz) - (d.z < -hz);
       const auto code = static_cast<std::uint32_t>((sx + 1) + 3 * (sy + 1) + 9 * (sz + 1));
-      const Vec3 dm = d - image_[code];
+      const Vec3 dm = d - image(code);
       if (kept == candidates_.size()) candidates_.resize(2 * candidates_.size() + 64);
       candidates_[kept] = static_cast<std::uint32_t>(j) | code << kImageShift;
       kept += norm2(dm) < list_radius2_ ? 1u : 0u;

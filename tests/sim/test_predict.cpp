@@ -3,7 +3,11 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
+#include <vector>
 
+#include "../../libsim/src/pair_kernel.hpp"  // internal to libsim: tested directly
+#include "lfo/sim/kinematics.hpp"
 #include "lfo/sim/predict.hpp"
 
 using namespace lfo::sim;
@@ -97,4 +101,60 @@ TEST(PredictLinear, SideWall) {
   EXPECT_DOUBLE_EQ(predict_linear(2.0 - 0.5, -0.5), 3.0);
   EXPECT_EQ(predict_linear(1.5, 0.5), kNever);
   EXPECT_EQ(predict_linear(-1e-15, -0.5), 0.0) << "overlapped and approaching: now";
+}
+
+// The pair kernels of a prediction (libsim/src/pair_kernel.hpp): the 4-wide AVX kernel must give
+// the scalar kernel's bits (the engine's results may not depend on the CPU it runs on), and the
+// scalar kernel predict_pair's time for every neighbour.
+TEST(PairKernel, AvxMatchesScalarBitForBitAndPredictPair) {
+  using namespace lfo::sim::detail;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  constexpr std::uint32_t kParticles = 64, kStride = 8;
+  std::vector<double> records(kParticles * kStride);
+  for (std::uint32_t j = 0; j < kParticles; ++j) {
+    double* p = &records[j * kStride];
+    p[0] = 1.5 * u(rng), p[1] = 1.5 * u(rng), p[2] = 1.5 * u(rng);  // within a list's reach of the origin
+    p[3] = 0.01 * (u(rng) - 1.0);                                     // last event before now = 0
+    p[4] = u(rng), p[5] = u(rng), p[6] = u(rng);
+  }
+  // Images: the code of s = (sx, sy, sz) ∈ {−1, 0, 1}³ is (sx+1) + 3(sy+1) + 9(sz+1), l = 10.
+  std::vector<double> images(4 * 27);
+  for (int c = 0; c < 27; ++c) {
+    images[4 * c] = 10.0 * (c % 3 - 1), images[4 * c + 1] = 10.0 * (c / 3 % 3 - 1), images[4 * c + 2] = 10.0 * (c / 9 - 1);
+  }
+  for (const double g : {0.0, 1.0}) {
+    for (std::uint32_t count = 1; count <= 23; ++count) {  // every tail length of a block of 4
+      std::vector<std::uint32_t> list(count + 4);
+      for (std::uint32_t k = 0; k < list.size(); ++k) {
+        // Mostly the unshifted image (code 13), every fifth a random one (far, so mostly misses).
+        const std::uint32_t code = k % 5 == 0 ? static_cast<std::uint32_t>(rng() % 27) : 13u;
+        list[k] = static_cast<std::uint32_t>(rng() % kParticles) | code << 26;
+      }
+      const std::vector<double>& rec = records;
+      const PairLoop loop{rec.data(), kStride, list.data(), count, 26, images.data(), 0.0, g,
+                          lfo::sim::Vec3{0.1, -0.2, 0.05}, lfo::sim::Vec3{0.3, 0.4, -0.5}};
+      std::vector<double> tau_s(count + 4), b_s(count + 4), tau_v(count + 4), b_v(count + 4);
+      pair_times_scalar(loop, tau_s.data(), b_s.data());
+      pair_times_avx(loop, tau_v.data(), b_v.data());
+      int hits = 0;
+      for (std::uint32_t k = 0; k < count; ++k) {
+        // Bitwise equality (EXPECT_EQ on doubles is exact): no tolerance, by design.
+        EXPECT_EQ(tau_v[k], tau_s[k]) << "g = " << g << ", count " << count << ", entry " << k;
+        EXPECT_EQ(b_v[k], b_s[k]);
+        const double* p = &rec[(list[k] & ((1u << 26) - 1)) * kStride];
+        const double* s = &images[4 * (list[k] >> 26)];
+        const double tj = 0.0 - p[3];
+        const Vec3 rj = flight_position(Vec3{p[0], p[1], p[2]}, Vec3{p[4], p[5], p[6]}, tj, g);
+        const Vec3 rij{0.1 - rj.x - s[0], -0.2 - rj.y - s[1], 0.05 - rj.z - s[2]};
+        const Vec3 vij = Vec3{0.3, 0.4, -0.5} - flight_velocity(Vec3{p[4], p[5], p[6]}, tj, g);
+        EXPECT_EQ(tau_s[k], predict_pair(rij, vij));
+        hits += tau_s[k] < kNever;
+      }
+      if (count >= 16) {
+        EXPECT_GT(hits, 0) << "the sample must contain approaching pairs";
+      }
+    }
+  }
+  if (!cpu_has_avx()) GTEST_SKIP() << "no AVX on this CPU: pair_times_avx fell back to the scalar kernel";
 }

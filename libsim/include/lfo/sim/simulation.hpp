@@ -232,8 +232,12 @@ class Simulation {
   /// only then), so a prediction needs no minimum-image test.
   std::vector<std::uint32_t> list_;
   std::vector<std::uint32_t> candidates_;  ///< build_list's scratch
-  std::array<Vec3, 27> image_{};
-  std::uint32_t cap_ = 32;
+  /// The 27 image shifts (x, y, z, 0), 4 doubles apart for the 4-wide pair kernel.
+  alignas(32) std::array<double, 4 * 27> image_{};
+  Vec3 image(std::uint32_t code) const { return {image_[4 * code], image_[4 * code + 1], image_[4 * code + 2]}; }
+  std::vector<double> pair_tau_, pair_b_;  ///< predict's scratch: one list's contact times and r·v
+  bool avx_ = false;  ///< the 4-wide pair kernel (CPU with AVX, unless LFO_SIMD=off)
+  std::uint32_t cap_ = 32;  ///< list capacity, a multiple of 4 (the pair kernel reads whole blocks of 4)
   bool initial_build_ = false;
 
   // Cells (indexed by list centres in "lists" mode, by current positions in "cells" mode).
