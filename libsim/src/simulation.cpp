@@ -852,11 +852,11 @@ void Simulation::grow_list_capacity() {
   pair_b_.resize(cap_ + 4);
 }
 
-void Simulation::build_list(std::uint32_t i) {
-  // Adds every j in the 27 cells around i's centre whose centre is within 1 + shell; j > i only
-  // during the initial build (i's list count is then still partial), all j at renewals. The
-  // distance test is a coin flip (about 1 candidate in 5 is kept), so the candidates are written
-  // unconditionally and the kept ones counted, without a branch; the lists are filled afterwards.
+std::uint32_t Simulation::find_neighbours(std::uint32_t i) {
+  // Every j in the 27 cells around i's centre whose centre is within 1 + shell, as list entries
+  // (index and image code) in candidates_[0, count); j > i only during the initial build (i's
+  // list is then still partial). The distance test is a coin flip (about 1 candidate in 5 is
+  // kept), so the candidates are written unconditionally and the kept ones counted, without a branch.
   const Vec3 Ri = R_[i];
   // Half box lengths of the periodic axes (+inf for the others: no image there).
   const double hx = px_ ? 0.5 * Lx_ : kNever, hy = py_ ? 0.5 * Ly_ : kNever, hz = pz_ ? 0.5 * Lz_ : kNever;
@@ -874,11 +874,16 @@ void Simulation::build_list(std::uint32_t i) {
       kept += norm2(dm) < list_radius2_ ? 1u : 0u;
     }
   });
+  return kept;
+}
+
+void Simulation::build_list(std::uint32_t i) {
+  // The initial build: i's entries, and i in each new neighbour's list.
+  const std::uint32_t kept = find_neighbours(i);
   for (std::uint32_t m = 0; m < kept; ++m) {
     const std::uint32_t e = candidates_[m];
     list_add(i, e);
-    // j sees i through the opposite image: code c ↦ 26 − c.
-    list_add(e & kIndexMask, i | (26u - (e >> kImageShift)) << kImageShift);
+    list_add(e & kIndexMask, mirror(e, i));
   }
 }
 
@@ -889,15 +894,28 @@ void Simulation::process_neighbour_list(std::uint32_t i) {
   if (px_) r.x -= r.x >= Lx_ ? Lx_ : r.x < 0.0 ? -Lx_ : 0.0;
   if (py_) r.y -= r.y >= Ly_ ? Ly_ : r.y < 0.0 ? -Ly_ : 0.0;
   if (pz_) r.z -= r.z >= Lz_ ? Lz_ : r.z < 0.0 ? -Lz_ : 0.0;
-  for (std::uint32_t k = 0, n = book_[i].list_count; k < n; ++k)
-    list_remove(list_[static_cast<std::size_t>(i) * cap_ + k] & kIndexMask, i);
-  book_[i].list_count = 0;
   cell_remove(i);
   R_[i] = r;
   locate_cell(i, r);
   if (!pz_) grow_layers(cz_[i] + 1);
   cell_insert(i);
-  build_list(i);
+  // The new list replaces the old one; a neighbour's own list changes only where the membership
+  // (or the image, after a wrap) changed — most neighbours stay, and their lists, at random
+  // places in memory, are not touched.
+  const std::uint32_t n_old = book_[i].list_count;
+  old_list_.assign(&list_[static_cast<std::size_t>(i) * cap_], &list_[static_cast<std::size_t>(i) * cap_] + n_old);
+  const std::uint32_t kept = find_neighbours(i);
+  book_[i].list_count = 0;
+  for (std::uint32_t m = 0; m < kept; ++m) list_add(i, candidates_[m]);
+  auto contains = [](const std::uint32_t* first, std::uint32_t n, std::uint32_t e) {
+    bool found = false;  // no early exit: a fixed, predictable loop
+    for (std::uint32_t k = 0; k < n; ++k) found |= first[k] == e;
+    return found;
+  };
+  for (std::uint32_t k = 0; k < n_old; ++k)
+    if (!contains(candidates_.data(), kept, old_list_[k])) list_remove(old_list_[k] & kIndexMask, i);
+  for (std::uint32_t m = 0; m < kept; ++m)
+    if (!contains(old_list_.data(), n_old, candidates_[m])) list_add(candidates_[m] & kIndexMask, mirror(candidates_[m], i));
   predict(i);
 }
 

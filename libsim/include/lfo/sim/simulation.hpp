@@ -149,7 +149,10 @@ class Simulation {
   void process_side_wall(std::uint32_t i, std::uint8_t face);
   void process_cell(std::uint32_t i, std::uint8_t face);
   void process_neighbour_list(std::uint32_t i);
+  std::uint32_t find_neighbours(std::uint32_t i);
   void build_list(std::uint32_t i);
+  /// The entry by which neighbour j (of entry e in i's list) sees i: the opposite image, c ↦ 26 − c.
+  static std::uint32_t mirror(std::uint32_t e, std::uint32_t i) { return i | (26u - (e >> kImageShift)) << kImageShift; }
   static constexpr unsigned kImageShift = 26;
   static constexpr std::uint32_t kIndexMask = (1u << kImageShift) - 1;
   static constexpr std::uint32_t kNoImage = 13;  ///< image code of s = (0, 0, 0)
@@ -231,7 +234,7 @@ class Simulation {
   /// The image is fixed from the list centres at the renewal (a particle's position is wrapped
   /// only then), so a prediction needs no minimum-image test.
   std::vector<std::uint32_t> list_;
-  std::vector<std::uint32_t> candidates_;  ///< build_list's scratch
+  std::vector<std::uint32_t> candidates_, old_list_;  ///< find_neighbours' and renewals' scratch
   /// The 27 image shifts (x, y, z, 0), 4 doubles apart for the 4-wide pair kernel.
   alignas(32) std::array<double, 4 * 27> image_{};
   Vec3 image(std::uint32_t code) const { return {image_[4 * code], image_[4 * code + 1], image_[4 * code + 2]}; }
