@@ -707,6 +707,15 @@ void Simulation::record_contact(std::uint32_t i, const Impulse& imp) {
 
 void Simulation::process_pair(std::uint32_t i) {
   const std::uint32_t j = static_cast<std::uint32_t>(book_[i].ev.partner);
+  if (lists_) {
+    // Both particles re-predict below: start loading their lists and j's neighbours now, so
+    // that these cache misses overlap with the collision and with i's prediction.
+    __builtin_prefetch(&list_[static_cast<std::size_t>(i) * cap_]);
+    calendar_.prefetch(i + kGlobalSlots);
+    calendar_.prefetch(j + kGlobalSlots);
+    const std::uint32_t* list = &list_[static_cast<std::size_t>(j) * cap_];
+    for (std::uint32_t k = 0, n = book_[j].list_count; k < n; ++k) __builtin_prefetch(&k_[list[k] & kIndexMask]);
+  }
   advance_particle(i);
   advance_particle(j);
   const Vec3 rij{min_image(k_[i].r.x - k_[j].r.x, px_, Lx_), min_image(k_[i].r.y - k_[j].r.y, py_, Ly_),

@@ -46,6 +46,12 @@ class Calendar {
     }
   }
 
+  /// Starts loading the nodes an update of `slot` will read near the leaves (the levels that
+  /// fall out of the caches in large systems); a hint, no effect on the result.
+  void prefetch(std::uint32_t slot) const {
+    for (std::uint32_t p = leaves_ + slot, level = 0; p > 1 && level < 6; p >>= 1, ++level) __builtin_prefetch(&node_[p & ~1u]);
+  }
+
   std::uint32_t top() const { return node_[1].slot; }
   double top_time() const { return node_[1].t; }
   double time(std::uint32_t slot) const { return node_[leaves_ + slot].t; }
