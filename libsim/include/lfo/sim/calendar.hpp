@@ -46,10 +46,10 @@ class Calendar {
     }
   }
 
-  /// Starts loading the nodes an update of `slot` will read near the leaves (the levels that
-  /// fall out of the caches in large systems); a hint, no effect on the result.
+  /// Starts loading the nodes an update of `slot` will read (those near the leaves fall out of
+  /// the caches in large systems); a hint, no effect on the result.
   void prefetch(std::uint32_t slot) const {
-    for (std::uint32_t p = leaves_ + slot, level = 0; p > 1 && level < 6; p >>= 1, ++level) __builtin_prefetch(&node_[p & ~1u]);
+    for (std::uint32_t p = leaves_ + slot; p > 1; p >>= 1) __builtin_prefetch(&node_[p & ~1u]);
   }
 
   std::uint32_t top() const { return node_[1].slot; }
