@@ -315,7 +315,7 @@ void Simulation::for_each_neighbour_cell(std::int32_t cx, std::int32_t cy, std::
         double sx;
         const std::int32_t x = wrap(cx + dx, nx_, px_, Lx_, sx);
         if (x < 0) continue;
-        f(cell_index(x, y, z), sx, sy, sz);
+        f(cell_index(x, y, z), sx, sy, sz, (dx + 1) + 3 * (dy + 1) + 9 * (dz + 1));
       }
     }
   }
@@ -441,7 +441,7 @@ void Simulation::predict(std::uint32_t i) {
     }
   } else {
     // The 27 surrounding cells (fewer at walls); periodic images from the cell offset.
-    for_each_neighbour_cell(cx_[i], cy_[i], cz_[i], [&](std::uint32_t cell, double sx, double sy, double sz) {
+    for_each_neighbour_cell(cx_[i], cy_[i], cz_[i], [&](std::uint32_t cell, double sx, double sy, double sz, int) {
       for (std::int32_t j = head_[cell]; j >= 0; j = next_[j]) {
         if (static_cast<std::uint32_t>(j) == i) continue;
         const Kinematics& kj = k_[j];
@@ -685,7 +685,7 @@ void Simulation::check_particle(std::uint32_t i) const {
     for (std::uint32_t k = 0; k < book_[i].list_count; ++k)
       check(static_cast<std::int32_t>(list_[static_cast<std::size_t>(i) * cap_ + k] & kIndexMask));
   } else {
-    for_each_neighbour_cell(cx_[i], cy_[i], cz_[i], [&](std::uint32_t cell, double, double, double) {
+    for_each_neighbour_cell(cx_[i], cy_[i], cz_[i], [&](std::uint32_t cell, double, double, double, int) {
       for (std::int32_t j = head_[cell]; j >= 0; j = next_[j]) check(j);
     });
   }
@@ -869,8 +869,23 @@ std::uint32_t Simulation::find_neighbours(std::uint32_t i) {
   const Vec3 Ri = R_[i];
   // Half box lengths of the periodic axes (+inf for the others: no image there).
   const double hx = px_ ? 0.5 * Lx_ : kNever, hy = py_ ? 0.5 * Ly_ : kNever, hz = pz_ ? 0.5 * Lz_ : kNever;
+  // Squared gaps from i's centre to the slabs of the neighbouring cells (below, own, above, per
+  // axis): a cell whose nearest point lies beyond the list radius holds no neighbour — in a
+  // narrow column the cells are wide and such corner and edge cells hold many particles. A margin
+  // of 1e-6 d covers centres clamped into the grid's end cells.
+  const std::int32_t cx = cx_[i], cy = cy_[i], cz = cz_[i];
+  auto slabs = [](double x, double o, double h, std::int32_t c, double* g2) {
+    const double lo = std::max(0.0, x - (o + c * h)), hi = std::max(0.0, o + (c + 1) * h - x);
+    g2[0] = lo * lo, g2[1] = 0.0, g2[2] = hi * hi;
+  };
+  double gx[3], gy[3], gz[3];
+  slabs(Ri.x, ox_, hx_, cx, gx);
+  slabs(Ri.y, oy_, hy_, cy, gy);
+  slabs(Ri.z, oz_, hz_, cz, gz);
+  const double reach = std::sqrt(list_radius2_) + 1e-6, reach2 = reach * reach;
   std::uint32_t kept = 0;
-  for_each_neighbour_cell(cx_[i], cy_[i], cz_[i], [&](std::uint32_t cell, double, double, double) {
+  for_each_neighbour_cell(cx, cy, cz, [&](std::uint32_t cell, double, double, double, int k) {
+    if (gx[k % 3] + gy[k / 3 % 3] + gz[k / 9] >= reach2) return;
     for (std::int32_t j = head_[cell]; j >= 0; j = next_[j]) {
       if (static_cast<std::uint32_t>(j) == i || (initial_build_ && static_cast<std::uint32_t>(j) < i)) continue;
       const Vec3 d = Ri - R_[j];
