@@ -59,7 +59,7 @@ BENCHMARK(BM_ElasticHardSpheres)->Name("BM_ElasticHardSpheres_Scaling")->Args({1
 
 void BM_Column(benchmark::State& state) {
   // The default column (data/configs/column.toml): N = 300, A = 1, S = 400, paper parameters.
-  // Arg: neighbour-list shell in units of 0.01 d (0: the engine's default; -1: cells).
+  // Arg: neighbour-list shell in units of 0.01 d (0: the config's, 0.7; -1: cells).
   std::vector<std::string> sets;
   if (state.range(0) > 0) sets.push_back("engine.neighbour_shell=" + std::to_string(0.01 * static_cast<double>(state.range(0))));
   if (state.range(0) < 0) sets.push_back("engine.neighbours=cells");
