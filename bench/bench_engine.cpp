@@ -74,7 +74,7 @@ void BM_Column(benchmark::State& state) {
   state.counters["periods_per_s"] = benchmark::Counter((sim.time() - t0) / p.derived.period, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Column)->Arg(0)->Unit(benchmark::kMillisecond)->MinTime(3.0);
-BENCHMARK(BM_Column)->Name("BM_Column_Search")->Arg(-1)->Arg(30)->Arg(40)->Arg(60)->Arg(80)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_Column)->Name("BM_Column_Search")->Arg(-1)->Arg(30)->Arg(50)->Arg(60)->Arg(80)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 }  // namespace
 
