@@ -399,6 +399,7 @@ double Simulation::max_overlap_now() const {
 // Prediction: the earliest event of particle i from now (physics.md §3, §9.3)
 // ---------------------------------------------------------------------------------------------
 void Simulation::predict(std::uint32_t i) {
+  calendar_.prefetch(i + kGlobalSlots);  // the update at the end reads these nodes
   const double tau_i = now_ - k_[i].t;
   const Vec3 ri = flight_position(k_[i].r, k_[i].v, tau_i, g_);
   const Vec3 vi = flight_velocity(k_[i].v, tau_i, g_);
@@ -552,6 +553,7 @@ void Simulation::repredict_invalid(std::uint32_t i) {
   // so i's next event is the earlier of its runner-up and the re-predicted pair (i, j) —
   // provided the runner-up is known and still valid (lists mode only: cells need the image
   // from the cell offset, physics.md §9.2).
+  calendar_.prefetch(i + kGlobalSlots);
   const ParticleEvent second = book_[i].ev2;
   const double t2 = book_[i].t2;
   const bool known = lists_ && !std::isnan(t2) &&
@@ -711,8 +713,7 @@ void Simulation::process_pair(std::uint32_t i) {
     // Both particles re-predict below: start loading their lists and j's neighbours now, so
     // that these cache misses overlap with the collision and with i's prediction.
     __builtin_prefetch(&list_[static_cast<std::size_t>(i) * cap_]);
-    calendar_.prefetch(i + kGlobalSlots);
-    calendar_.prefetch(j + kGlobalSlots);
+    calendar_.prefetch(j + kGlobalSlots);  // (i's: at the start of its prediction)
     const std::uint32_t* list = &list_[static_cast<std::size_t>(j) * cap_];
     for (std::uint32_t k = 0, n = book_[j].list_count; k < n; ++k) __builtin_prefetch(&k_[list[k] & kIndexMask]);
   }
