@@ -235,8 +235,7 @@ void Simulation::cell_setup() {
     for (std::size_t i = 0; i < n; ++i) R_[i] = k_[i].r;
     for (Book& b : book_) b.list_count = 0;
     list_.assign(n * cap_, 0);
-    pair_tau_.assign(cap_ + 4, 0.0);
-    pair_b_.assign(cap_ + 4, 0.0);
+    size_pair_scratch();
     for (std::uint32_t c = 0; c < 27; ++c) {
       const double s[3] = {-1.0, 0.0, 1.0};
       image_[4 * c] = s[c % 3] * (px_ ? Lx_ : 0.0);
@@ -350,8 +349,7 @@ void Simulation::restore_state(io::BlobReader& r) {
   r.get(stats_);
   r.get(k_), r.get(w_), r.get(book_);
   r.get(id_), r.get(slot_of_), r.get(R_), r.get(list_), r.get(cap_);
-  pair_tau_.assign(cap_ + 4, 0.0);
-  pair_b_.assign(cap_ + 4, 0.0);
+  size_pair_scratch();
   r.get(nz_), r.get(head_), r.get(next_), r.get(prev_), r.get(cx_), r.get(cy_), r.get(cz_);
   std::vector<double> times;
   r.get(times);
@@ -410,9 +408,8 @@ void Simulation::predict(std::uint32_t i) {
   // One pair candidate: j's position extrapolated to now, shifted by its periodic image.
   auto consider = [&](std::int32_t j, const Vec3& rij, const Vec3& vij) {
     double tau = predict_pair(rij, vij);
-    // Re-collision guard (physics.md §3.1) [PROPOSAL]: no immediate repeat with the last
-    // partner unless clearly approaching (counted when it removes a candidate that would rank).
-    if (tau == 0.0 && j == book_[i].last_partner && dot(rij, vij) > -eps_v_) {
+    // (Counted when it removes a candidate that would rank.)
+    if (recollision(tau, j, book_[i].last_partner, dot(rij, vij))) {
       if (pairs.t2 > 0.0) ++stats_.recollision_guard;
       tau = kNever;
     }
@@ -433,8 +430,7 @@ void Simulation::predict(std::uint32_t i) {
     for (std::uint32_t k = 0; k < nk; ++k) {
       const auto j = static_cast<std::int32_t>(list[k] & kIndexMask);
       double tau = pair_tau_[k];
-      // Re-collision guard, as in consider().
-      if (tau == 0.0 && j == last && pair_b_[k] > -eps_v_) {
+      if (recollision(tau, j, last, pair_b_[k])) {
         if (pairs.t2 > 0.0) ++stats_.recollision_guard;
         tau = kNever;
       }
@@ -569,7 +565,7 @@ void Simulation::repredict_invalid(std::uint32_t i) {
   const Vec3 rij{min_image(ri.x - rj.x, px_, Lx_), min_image(ri.y - rj.y, py_, Ly_), min_image(ri.z - rj.z, pz_, Lz_)};
   const Vec3 vij = flight_velocity(ki.v, tau_i, g_) - flight_velocity(kj.v, tau_j, g_);
   double tau = predict_pair(rij, vij);
-  if (tau == 0.0 && static_cast<std::int32_t>(j) == book_[i].last_partner && dot(rij, vij) > -eps_v_) {
+  if (recollision(tau, static_cast<std::int32_t>(j), book_[i].last_partner, dot(rij, vij))) {
     ++stats_.recollision_guard;
     tau = kNever;
   }
@@ -858,8 +854,7 @@ void Simulation::grow_list_capacity() {
     std::copy_n(&list_[i * cap_], book_[i].list_count, &grown[i * cap]);
   list_.swap(grown);
   cap_ = cap;
-  pair_tau_.resize(cap_ + 4);
-  pair_b_.resize(cap_ + 4);
+  size_pair_scratch();
 }
 
 std::uint32_t Simulation::find_neighbours(std::uint32_t i) {
