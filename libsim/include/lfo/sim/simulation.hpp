@@ -155,7 +155,6 @@ class Simulation {
   static std::uint32_t mirror(std::uint32_t e, std::uint32_t i) { return i | (26u - (e >> kImageShift)) << kImageShift; }
   static constexpr unsigned kImageShift = 26;
   static constexpr std::uint32_t kIndexMask = (1u << kImageShift) - 1;
-  static constexpr std::uint32_t kNoImage = 13;  ///< image code of s = (0, 0, 0)
   void list_add(std::uint32_t i, std::uint32_t entry);
   void list_remove(std::uint32_t i, std::uint32_t j);
   void grow_list_capacity();
