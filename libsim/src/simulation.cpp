@@ -6,6 +6,7 @@
 #include <string_view>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "lfo/sim/kinematics.hpp"
 #include "lfo/sim/predict.hpp"
@@ -133,7 +134,28 @@ void Simulation::reorder() {
   const auto n = static_cast<std::uint32_t>(k_.size());
   std::vector<std::uint32_t> order;
   order.reserve(n);
-  for (std::size_t c = 0; c < head_.size(); ++c)
+  // Cells in Morton (Z-curve) order: neighbours in all three directions stay close in memory.
+  // (Axes beyond 2^21 cells — a column risen past ~3·10⁶ d — lose locality, not correctness:
+  // the sort key is (code, cell).)
+  auto spread = [](std::uint64_t v) {  // the low 21 bits of v, two zeros between each
+    v &= 0x1fffff;
+    v = (v | v << 32) & 0x1f00000000ffffULL;
+    v = (v | v << 16) & 0x1f0000ff0000ffULL;
+    v = (v | v << 8) & 0x100f00f00f00f00fULL;
+    v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+    v = (v | v << 2) & 0x1249249249249249ULL;
+    return v;
+  };
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> cells;
+  cells.reserve(head_.size());
+  for (std::uint32_t c = 0; c < head_.size(); ++c) {
+    if (head_[c] < 0) continue;
+    const std::uint32_t x = c % static_cast<std::uint32_t>(nx_), y = c / static_cast<std::uint32_t>(nx_) % static_cast<std::uint32_t>(ny_),
+                        z = c / static_cast<std::uint32_t>(nx_ * ny_);
+    cells.emplace_back(spread(x) | spread(y) << 1 | spread(z) << 2, c);
+  }
+  std::sort(cells.begin(), cells.end());
+  for (const auto& [key, c] : cells)
     for (std::int32_t j = head_[c]; j >= 0; j = next_[j]) order.push_back(static_cast<std::uint32_t>(j));
   std::vector<std::int32_t> newidx(n);
   for (std::uint32_t k = 0; k < n; ++k) newidx[order[k]] = static_cast<std::int32_t>(k);
