@@ -443,7 +443,7 @@ void Simulation::predict(std::uint32_t i) {
     // guard and the selection in list order.
     const std::uint32_t* list = &list_[static_cast<std::size_t>(i) * cap_];
     const std::uint32_t nk = book_[i].list_count;
-    for (std::uint32_t k = 0; k < nk; ++k) __builtin_prefetch(&k_[list[k] & kIndexMask]);
+    prefetch_neighbours(i);
     const detail::PairLoop loop{&k_[0].r.x, sizeof(Kinematics) / sizeof(double), list, nk, kImageShift, image_.data(),
                                 now_, g_, ri, vi};
     if (avx_) detail::pair_times_avx(loop, pair_tau_.data(), pair_b_.data());
@@ -528,20 +528,15 @@ void Simulation::predict(std::uint32_t i) {
     // wall is never crossed (the wall event comes first).
     const std::int32_t cx = cx_[i], cy = cy_[i], cz = cz_[i];
     const double x0 = ox_ + cx * hx_, y0 = oy_ + cy * hy_, z0 = oz_ + cz * hz_;
-    if (vi.x > 0.0 && (px_ || cx < nx_ - 1)) {
-      const double tau = nonneg((x0 + hx_ - ri.x) / vi.x);
-      offer(tau, {EventType::cell, 1, -1, 0});
-    } else if (vi.x < 0.0 && (px_ || cx > 0)) {
-      const double tau = nonneg((ri.x - x0) / -vi.x);
-      offer(tau, {EventType::cell, 0, -1, 0});
-    }
-    if (vi.y > 0.0 && (py_ || cy < ny_ - 1)) {
-      const double tau = nonneg((y0 + hy_ - ri.y) / vi.y);
-      offer(tau, {EventType::cell, 3, -1, 0});
-    } else if (vi.y < 0.0 && (py_ || cy > 0)) {
-      const double tau = nonneg((ri.y - y0) / -vi.y);
-      offer(tau, {EventType::cell, 2, -1, 0});
-    }
+    // One axis in x or y: position r, velocity v, the cell [lo, lo + h), cell c of n; the faces
+    // are `low` (towards −) and low + 1.
+    auto linear_faces = [&](double r, double v, double lo, double h, bool periodic, std::int32_t c, std::int32_t n,
+                            std::uint8_t low) {
+      if (v > 0.0 && (periodic || c < n - 1)) offer(nonneg((lo + h - r) / v), {EventType::cell, static_cast<std::uint8_t>(low + 1), -1, 0});
+      else if (v < 0.0 && (periodic || c > 0)) offer(nonneg((r - lo) / -v), {EventType::cell, low, -1, 0});
+    };
+    linear_faces(ri.x, vi.x, x0, hx_, px_, cx, nx_, 0);
+    linear_faces(ri.y, vi.y, y0, hy_, py_, cy, ny_, 2);
     const ZCrossing zc = predict_z_faces(ri.z, vi.z, z0, z0 + hz_, pz_ ? 0.0 : g_, pz_ || cz > 0);
     offer(zc.tau, {EventType::cell, static_cast<std::uint8_t>(zc.up ? 5 : 4), -1, 0});
   }
@@ -732,8 +727,7 @@ void Simulation::process_pair(std::uint32_t i) {
     // that these cache misses overlap with the collision and with i's prediction.
     __builtin_prefetch(&list_[static_cast<std::size_t>(i) * cap_]);
     calendar_.prefetch(j + kGlobalSlots);  // (i's: at the start of its prediction)
-    const std::uint32_t* list = &list_[static_cast<std::size_t>(j) * cap_];
-    for (std::uint32_t k = 0, n = book_[j].list_count; k < n; ++k) __builtin_prefetch(&k_[list[k] & kIndexMask]);
+    prefetch_neighbours(j);
   }
   advance_particle(i);
   advance_particle(j);

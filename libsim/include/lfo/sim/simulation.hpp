@@ -156,6 +156,11 @@ class Simulation {
   static constexpr unsigned kImageShift = 26;
   static constexpr std::uint32_t kIndexMask = (1u << kImageShift) - 1;
   void list_add(std::uint32_t i, std::uint32_t entry);
+  /// Starts loading the kinematic records of i's list (a hint: they are read soon after).
+  void prefetch_neighbours(std::uint32_t i) const {
+    const std::uint32_t* list = &list_[static_cast<std::size_t>(i) * cap_];
+    for (std::uint32_t k = 0, n = book_[i].list_count; k < n; ++k) __builtin_prefetch(&k_[list[k] & kIndexMask]);
+  }
   void list_remove(std::uint32_t i, std::uint32_t j);
   void grow_list_capacity();
   void process_segment();
