@@ -653,6 +653,7 @@ void Simulation::step() {
     return;
   }
   const std::uint32_t i = slot - kGlobalSlots;
+  __builtin_prefetch(&k_[i]);  // every particle event reads it: load it with the partner's
   const ParticleEvent ev = book_[i].ev;
   EventType type = ev.type;
   if (type == EventType::pair && k_[ev.partner].ncoll != ev.partner_ncoll) type = EventType::invalid;
@@ -726,6 +727,8 @@ void Simulation::process_pair(std::uint32_t i) {
     // Both particles re-predict below: start loading their lists and j's neighbours now, so
     // that these cache misses overlap with the collision and with i's prediction.
     __builtin_prefetch(&list_[static_cast<std::size_t>(i) * cap_]);
+    __builtin_prefetch(&R_[i]);  // the renewal-time prediction reads the list centres
+    __builtin_prefetch(&R_[j]);
     calendar_.prefetch(j + kGlobalSlots);  // (i's: at the start of its prediction)
     prefetch_neighbours(j);
   }
