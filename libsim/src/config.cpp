@@ -410,7 +410,7 @@ Params parse_config(std::string_view toml_text, std::span<const std::string> ove
   p.engine.resting_guard = r.boolean("engine.resting_guard", true);
   p.engine.cell_size = r.number("engine.cell_size", 1.0, 1.0, kInf, false, true);
   p.engine.neighbours = r.choice("engine.neighbours", NeighbourSearch::lists, kNeighbours);
-  p.engine.neighbour_shell = r.number("engine.neighbour_shell", 0.5, 0.0, 2.0, true, false);
+  p.engine.neighbour_shell = r.number("engine.neighbour_shell", 0.6, 0.0, 2.0, true, false);
   p.engine.check_invariants = r.boolean("engine.check_invariants", EngineParams{}.check_invariants);
 
   try {

@@ -129,7 +129,7 @@ struct EngineParams {
 #else
   bool check_invariants = false;
 #endif
-  double neighbour_shell = 0.5;  ///< shell δ of the neighbour lists [d] (tuned in bench/bench_engine)
+  double neighbour_shell = 0.6;  ///< shell δ of the neighbour lists [d] (tuned with bench/bench_engine)
 
   bool operator==(const EngineParams&) const = default;
 };
