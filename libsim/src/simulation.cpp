@@ -15,6 +15,8 @@
 namespace lfo::sim {
 namespace {
 
+using detail::TopTwo;
+
 constexpr double kRadius = 0.5;  // a = d/2
 constexpr std::uint32_t kSegmentSlot = 0;
 constexpr std::uint32_t kSampleSlot = 1;
@@ -23,28 +25,6 @@ constexpr std::int32_t kFloorPartner = -2;
 constexpr std::int32_t kWallPartner = -10;  // − face
 constexpr std::int32_t kMaxCells = 1 << 26;
 constexpr std::uint64_t kZenoLimit = 10'000'000;  // events at one instant before we call it a Zeno loop
-
-/// The earliest and the second-earliest of a stream of (time, payload) candidates, exactly as a
-/// sequence of strict-`<` offers keeps them (the first offered wins a tie), but without a branch:
-/// in a dense fluid whether a pair enters the top two is unpredictable, and the mispredictions
-/// cost more than the selects.
-struct TopTwo {
-  double t1 = kNever, t2 = kNever;
-  std::uint32_t p1 = ~0u, p2 = ~0u;
-  void offer(double t, std::uint32_t p) {
-    const std::uint32_t m1 = 0u - static_cast<std::uint32_t>(t < t1), m2 = 0u - static_cast<std::uint32_t>(t < t2);
-#if defined(__SSE2__)
-    const __m128d T = _mm_set_sd(t), T1 = _mm_set_sd(t1), lt1 = _mm_cmplt_sd(T, T1);
-    t2 = _mm_cvtsd_f64(_mm_or_pd(_mm_and_pd(lt1, T1), _mm_andnot_pd(lt1, _mm_min_sd(T, _mm_set_sd(t2)))));
-    t1 = _mm_cvtsd_f64(_mm_min_sd(T, T1));
-#else
-    t2 = t < t1 ? t1 : (t < t2 ? t : t2);
-    t1 = t < t1 ? t : t1;
-#endif
-    p2 = (m1 & p1) | (~m1 & ((m2 & p) | (~m2 & p2)));
-    p1 = (m1 & p) | (~m1 & p1);
-  }
-};
 
 double min_image(double d, bool periodic, double L) {
   if (!periodic) return d;
@@ -257,7 +237,6 @@ void Simulation::cell_setup() {
     for (std::size_t i = 0; i < n; ++i) R_[i] = k_[i].r;
     for (Book& b : book_) b.list_count = 0;
     list_.assign(n * cap_, 0);
-    size_pair_scratch();
     for (std::uint32_t c = 0; c < 27; ++c) {
       const double s[3] = {-1.0, 0.0, 1.0};
       image_[4 * c] = s[c % 3] * (px_ ? Lx_ : 0.0);
@@ -371,7 +350,6 @@ void Simulation::restore_state(io::BlobReader& r) {
   r.get(stats_);
   r.get(k_), r.get(w_), r.get(book_);
   r.get(id_), r.get(slot_of_), r.get(R_), r.get(list_), r.get(cap_);
-  size_pair_scratch();
   r.get(nz_), r.get(head_), r.get(next_), r.get(prev_), r.get(cx_), r.get(cy_), r.get(cz_);
   std::vector<double> times;
   r.get(times);
@@ -430,34 +408,22 @@ void Simulation::predict(std::uint32_t i) {
   // One pair candidate: j's position extrapolated to now, shifted by its periodic image.
   auto consider = [&](std::int32_t j, const Vec3& rij, const Vec3& vij) {
     double tau = predict_pair(rij, vij);
-    // (Counted when it removes a candidate that would rank.)
-    if (recollision(tau, j, book_[i].last_partner, dot(rij, vij))) {
-      if (pairs.t2 > 0.0) ++stats_.recollision_guard;
-      tau = kNever;
-    }
+    if (recollision(tau, j, book_[i].last_partner, dot(rij, vij))) ++stats_.recollision_guard, tau = kNever;
     pairs.offer(tau, static_cast<std::uint32_t>(j));
   };
   if (lists_) {
-    // Neighbour lists: every particle whose list centre is within 1 + shell of i's.
-    // The contact times first (pair_kernel.hpp: all of them, 4 at a time with AVX), then the
-    // guard and the selection in list order.
+    // Neighbour lists: every particle whose list centre is within 1 + shell of i's. The contact
+    // times, the guard and the earliest two in list order (pair_kernel.hpp: 4 at a time with AVX).
     const std::uint32_t* list = &list_[static_cast<std::size_t>(i) * cap_];
-    const std::uint32_t nk = book_[i].list_count;
     prefetch_neighbours(i);
-    const detail::PairLoop loop{&k_[0].r.x, sizeof(Kinematics) / sizeof(double), list, nk, kImageShift, image_.data(),
-                                now_, g_, ri, vi};
-    if (avx_) detail::pair_times_avx(loop, pair_tau_.data(), pair_b_.data());
-    else detail::pair_times_scalar(loop, pair_tau_.data(), pair_b_.data());
     const std::int32_t last = book_[i].last_partner;
-    for (std::uint32_t k = 0; k < nk; ++k) {
-      const auto j = static_cast<std::int32_t>(list[k] & kIndexMask);
-      double tau = pair_tau_[k];
-      if (recollision(tau, j, last, pair_b_[k])) {
-        if (pairs.t2 > 0.0) ++stats_.recollision_guard;
-        tau = kNever;
-      }
-      pairs.offer(tau, static_cast<std::uint32_t>(j));
-    }
+    const detail::PairLoop loop{&k_[0].r.x, sizeof(Kinematics) / sizeof(double), list, book_[i].list_count, kImageShift,
+                                image_.data(), now_, g_, ri, vi, last >= 0 ? static_cast<std::uint32_t>(last) : ~0u, eps_v_};
+    const detail::PairBest b = avx_ ? detail::pair_best_avx(loop) : detail::pair_best_scalar(loop);
+    stats_.recollision_guard += b.guarded;
+    pairs.t1 = b.t1, pairs.t2 = b.t2;
+    if (b.t1 < kNever) pairs.p1 = list[b.k1] & kIndexMask;
+    if (b.t2 < kNever) pairs.p2 = list[b.k2] & kIndexMask;
   } else {
     // The 27 surrounding cells (fewer at walls); periodic images from the cell offset.
     for_each_neighbour_cell(cx_[i], cy_[i], cz_[i], [&](std::uint32_t cell, double sx, double sy, double sz, int) {
@@ -873,7 +839,6 @@ void Simulation::grow_list_capacity() {
     std::copy_n(&list_[i * cap_], book_[i].list_count, &grown[i * cap]);
   list_.swap(grown);
   cap_ = cap;
-  size_pair_scratch();
 }
 
 std::uint32_t Simulation::find_neighbours(std::uint32_t i) {

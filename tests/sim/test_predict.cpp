@@ -1,6 +1,8 @@
 // validation.md T1: event times (physics.md §3), exact values from calc/events.py.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -103,14 +105,19 @@ TEST(PredictLinear, SideWall) {
   EXPECT_EQ(predict_linear(-1e-15, -0.5), 0.0) << "overlapped and approaching: now";
 }
 
-// The pair kernels of a prediction (libsim/src/pair_kernel.hpp): the 4-wide AVX kernel must give
-// the scalar kernel's bits (the engine's results may not depend on the CPU it runs on), and the
-// scalar kernel predict_pair's time for every neighbour.
-TEST(PairKernel, AvxMatchesScalarBitForBitAndPredictPair) {
+// The pair kernels of a prediction (libsim/src/pair_kernel.hpp): the 4-wide AVX kernel must pick
+// the scalar kernel's two neighbours with the same bits (the engine's results may not depend on the CPU
+// it runs on), and both the ones predict_pair's times and the re-collision guard give.
+TEST(PairKernel, AvxAndScalarPickTheSameEarliestTwoAsPredictPair) {
+  // Both kernels against a reference built from predict_pair: the earliest and second-earliest
+  // contact in (time, list position) order, after the re-collision guard. Exact equality, no
+  // tolerance, by design (same operations, no FMA). Particles repeat in a list, so equal times —
+  // the ties the position must break — occur in most lists.
   using namespace lfo::sim::detail;
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  constexpr std::uint32_t kParticles = 64, kStride = 8;
+  constexpr std::uint32_t kParticles = 64, kStride = 8, kTouching = 5;
+  const Vec3 ri{0.1, -0.2, 0.05}, vi{0.3, 0.4, -0.5};
   std::vector<double> records(kParticles * kStride);
   for (std::uint32_t j = 0; j < kParticles; ++j) {
     double* p = &records[j * kStride];
@@ -118,43 +125,57 @@ TEST(PairKernel, AvxMatchesScalarBitForBitAndPredictPair) {
     p[3] = 0.01 * (u(rng) - 1.0);                                     // last event before now = 0
     p[4] = u(rng), p[5] = u(rng), p[6] = u(rng);
   }
+  // Particle kTouching overlaps i (distance 0.9) and approaches it: contact time 0, the guard's case.
+  double* touching = &records[kTouching * kStride];
+  touching[0] = ri.x + 0.9, touching[1] = ri.y, touching[2] = ri.z, touching[3] = 0.0;
+  touching[4] = vi.x - 0.5, touching[5] = vi.y, touching[6] = vi.z;
   // Images: the code of s = (sx, sy, sz) ∈ {−1, 0, 1}³ is (sx+1) + 3(sy+1) + 9(sz+1), l = 10.
   std::vector<double> images(4 * 27);
   for (int c = 0; c < 27; ++c) {
     images[4 * c] = 10.0 * (c % 3 - 1), images[4 * c + 1] = 10.0 * (c / 3 % 3 - 1), images[4 * c + 2] = 10.0 * (c / 9 - 1);
   }
+  int ties = 0, guards = 0;
   for (const double g : {0.0, 1.0}) {
-    for (std::uint32_t count = 1; count <= 23; ++count) {  // every tail length of a block of 4
-      std::vector<std::uint32_t> list(count + 4);
-      for (std::uint32_t k = 0; k < list.size(); ++k) {
-        // Mostly the unshifted image (code 13), every fifth a random one (far, so mostly misses).
-        const std::uint32_t code = k % 5 == 0 ? static_cast<std::uint32_t>(rng() % 27) : 13u;
-        list[k] = static_cast<std::uint32_t>(rng() % kParticles) | code << 26;
-      }
-      const std::vector<double>& rec = records;
-      const PairLoop loop{rec.data(), kStride, list.data(), count, 26, images.data(), 0.0, g,
-                          lfo::sim::Vec3{0.1, -0.2, 0.05}, lfo::sim::Vec3{0.3, 0.4, -0.5}};
-      std::vector<double> tau_s(count + 4), b_s(count + 4), tau_v(count + 4), b_v(count + 4);
-      pair_times_scalar(loop, tau_s.data(), b_s.data());
-      pair_times_avx(loop, tau_v.data(), b_v.data());
-      int hits = 0;
-      for (std::uint32_t k = 0; k < count; ++k) {
-        // Bitwise equality (EXPECT_EQ on doubles is exact): no tolerance, by design.
-        EXPECT_EQ(tau_v[k], tau_s[k]) << "g = " << g << ", count " << count << ", entry " << k;
-        EXPECT_EQ(b_v[k], b_s[k]);
-        const double* p = &rec[(list[k] & ((1u << 26) - 1)) * kStride];
-        const double* s = &images[4 * (list[k] >> 26)];
-        const double tj = 0.0 - p[3];
-        const Vec3 rj = flight_position(Vec3{p[0], p[1], p[2]}, Vec3{p[4], p[5], p[6]}, tj, g);
-        const Vec3 rij{0.1 - rj.x - s[0], -0.2 - rj.y - s[1], 0.05 - rj.z - s[2]};
-        const Vec3 vij = Vec3{0.3, 0.4, -0.5} - flight_velocity(Vec3{p[4], p[5], p[6]}, tj, g);
-        EXPECT_EQ(tau_s[k], predict_pair(rij, vij));
-        hits += tau_s[k] < kNever;
-      }
-      if (count >= 16) {
-        EXPECT_GT(hits, 0) << "the sample must contain approaching pairs";
+    for (const std::uint32_t last : {~0u, kTouching}) {
+      for (std::uint32_t count = 1; count <= 23; ++count) {  // every tail length of a block of 4
+        std::vector<std::uint32_t> list(count + 4);
+        for (std::uint32_t k = 0; k < list.size(); ++k) {
+          // Mostly the unshifted image (code 13), every fifth a random one (far, so mostly misses).
+          const std::uint32_t code = k % 5 == 0 ? static_cast<std::uint32_t>(rng() % 27) : 13u;
+          list[k] = static_cast<std::uint32_t>(rng() % kParticles) | code << 26;
+        }
+        if (count > 2) list[count / 2] = kTouching | 13u << 26;
+        const PairLoop loop{records.data(), kStride, list.data(), count, 26, images.data(), 0.0, g, ri, vi, last, 1e3};
+        // The reference: every contact time, then the two smallest (time, position) pairs.
+        std::vector<std::pair<double, std::uint32_t>> times;
+        std::uint32_t dropped = 0;
+        for (std::uint32_t k = 0; k < count; ++k) {
+          const std::uint32_t j = list[k] & ((1u << 26) - 1);
+          const double* p = &records[j * kStride];
+          const double* s = &images[4 * (list[k] >> 26)];
+          const double tj = 0.0 - p[3];
+          const Vec3 rj = flight_position(Vec3{p[0], p[1], p[2]}, Vec3{p[4], p[5], p[6]}, tj, g);
+          const Vec3 rij{ri.x - rj.x - s[0], ri.y - rj.y - s[1], ri.z - rj.z - s[2]};
+          const Vec3 vij = vi - flight_velocity(Vec3{p[4], p[5], p[6]}, tj, g);
+          double tau = predict_pair(rij, vij);
+          if (tau == 0.0 && j == last && dot(rij, vij) > -1e3) tau = kNever, ++dropped;
+          times.emplace_back(tau, k);
+        }
+        std::sort(times.begin(), times.end());
+        times.emplace_back(kNever, ~0u), times.emplace_back(kNever, ~0u);
+        if (times[0].first < kNever && times[0].first == times[1].first) ++ties;
+        guards += static_cast<int>(dropped);
+        for (const PairBest& b : {pair_best_scalar(loop), pair_best_avx(loop)}) {
+          EXPECT_EQ(b.t1, times[0].first) << "g = " << g << ", count " << count;
+          EXPECT_EQ(b.t2, times[1].first) << "g = " << g << ", count " << count;
+          EXPECT_EQ(b.k1, times[0].first < kNever ? times[0].second : ~0u);
+          EXPECT_EQ(b.k2, times[1].first < kNever ? times[1].second : ~0u);
+          EXPECT_EQ(b.guarded, dropped);
+        }
       }
     }
   }
-  if (!cpu_has_avx()) GTEST_SKIP() << "no AVX on this CPU: pair_times_avx fell back to the scalar kernel";
+  EXPECT_GT(ties, 0) << "the sample must contain ties";
+  EXPECT_GT(guards, 0) << "the sample must exercise the guard";
+  if (!cpu_has_avx()) GTEST_SKIP() << "no AVX on this CPU: pair_best_avx fell back to the scalar kernel";
 }
