@@ -847,8 +847,6 @@ std::uint32_t Simulation::find_neighbours(std::uint32_t i) {
   // list is then still partial). The distance test is a coin flip (about 1 candidate in 5 is
   // kept), so the candidates are written unconditionally and the kept ones counted, without a branch.
   const Vec3 Ri = R_[i];
-  // Half box lengths of the periodic axes (+inf for the others: no image there).
-  const double hx = px_ ? 0.5 * Lx_ : kNever, hy = py_ ? 0.5 * Ly_ : kNever, hz = pz_ ? 0.5 * Lz_ : kNever;
   // Squared gaps from i's centre to the slabs of the neighbouring cells (below, own, above, per
   // axis): a cell whose nearest point lies beyond the list radius holds no neighbour — in a
   // narrow column the cells are wide and such corner and edge cells hold many particles. A margin
@@ -863,19 +861,21 @@ std::uint32_t Simulation::find_neighbours(std::uint32_t i) {
   slabs(Ri.y, oy_, hy_, cy, gy);
   slabs(Ri.z, oz_, hz_, cz, gz);
   const double reach = std::sqrt(list_radius2_) + 1e-6, reach2 = reach * reach;
+  const std::uint32_t first = initial_build_ ? i + 1 : 0;  // the initial build takes j > i only
   std::uint32_t kept = 0;
-  for_each_neighbour_cell(cx, cy, cz, [&](std::uint32_t cell, double, double, double, int k) {
+  for_each_neighbour_cell(cx, cy, cz, [&](std::uint32_t cell, double sx, double sy, double sz, int k) {
     if (gx[k % 3] + gy[k / 3 % 3] + gz[k / 9] >= reach2) return;
+    // The cell's periodic image is the pair's minimum image: a periodic side holds at least 3
+    // cells of at least 1 + shell, so only one image of j can be within 1 + shell of i.
+    auto sign = [](double v) { return (v > 0.0) - (v < 0.0); };
+    const auto code = static_cast<std::uint32_t>((sign(sx) + 1) + 3 * (sign(sy) + 1) + 9 * (sign(sz) + 1));
+    const Vec3 Rs{Ri.x - sx, Ri.y - sy, Ri.z - sz};
     for (std::int32_t j = head_[cell]; j >= 0; j = next_[j]) {
-      if (static_cast<std::uint32_t>(j) == i || (initial_build_ && static_cast<std::uint32_t>(j) < i)) continue;
-      const Vec3 d = Ri - R_[j];
-      // The minimum image: s = +1 beyond half the box, −1 below minus half.
-      const int sx = (d.x > hx) - (d.x < -hx), sy = (d.y > hy) - (d.y < -hy), sz = (d.z > hz) - (d.z < -hz);
-      const auto code = static_cast<std::uint32_t>((sx + 1) + 3 * (sy + 1) + 9 * (sz + 1));
-      const Vec3 dm = d - image(code);
+      const auto uj = static_cast<std::uint32_t>(j);
       if (kept == candidates_.size()) candidates_.resize(2 * candidates_.size() + 64);
-      candidates_[kept] = static_cast<std::uint32_t>(j) | code << kImageShift;
-      kept += norm2(dm) < list_radius2_ ? 1u : 0u;
+      candidates_[kept] = uj | code << kImageShift;
+      kept += static_cast<std::uint32_t>(norm2(Rs - R_[j]) < list_radius2_) & static_cast<std::uint32_t>(uj != i) &
+              static_cast<std::uint32_t>(uj >= first);
     }
   });
   return kept;
