@@ -1,7 +1,9 @@
 // validation.md T4 (long), T5, T6, T7: bulk hard-sphere physics in a periodic box.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "helpers.hpp"
 
@@ -110,26 +112,34 @@ TEST(ValidationT7, RoughSpheresHcsTemperatureRatio) {
   // C ∈ [15, 30] collisions per particle. Tolerance 5% (validation.md T7: the Maxwellian
   // approximation behind the formula is good to a few %, worst at intermediate β and strong
   // inelasticity, as at (0.8, 0.5)).
+  // One run's R scatters by ±2% between seeds (the cooling gas's incipient clustering differs
+  // from run to run: e_n = 0.8, β = 0.5, six seeds: 0.976–1.029), so R is the mean of six seeds,
+  // good to about ±0.8%.
   struct Case { double e, beta, R, tol; };
+  constexpr int kSeeds = 6;
   for (const Case& c : {Case{0.95, 0.95, 1.03654, 0.05}, Case{0.9, 0.0, 0.57379, 0.05}, Case{1.0, 0.0, 0.4, 0.05},
                         Case{0.8, 0.5, 1.04288, 0.05}}) {
-    Simulation sim(params(bulk_toml(4000, 0.05),
-                          {"collision.normal_restitution=" + fmt(c.e, 17), "collision.tangential_restitution=" + fmt(c.beta, 17),
-                           "collision.friction=inf", "init.rotational_temperature=1.0", "run.duration=1e9",
-                           "run.sample_interval=1e9"}));
-    const double n = 4000;
-    double acc = 0, cnt = 0, C = 0;
-    while (C < 30) {
-      sim.advance_to(sim.time() + 0.05);
-      C = 2.0 * static_cast<double>(sim.statistics().pair_collisions) / n;
-      if (C < 15) continue;
-      double tr = 0, rot = 0;
-      for (std::size_t i = 0; i < sim.size(); ++i) tr += norm2(sim.velocity(i)), rot += 0.1 * norm2(sim.angular_velocity(i));
-      acc += rot / tr, cnt += 1;
+    double sum = 0, sum2 = 0, samples = 0;
+    for (int seed = 1; seed <= kSeeds; ++seed) {
+      Simulation sim(params(bulk_toml(4000, 0.05),
+                            {"collision.normal_restitution=" + fmt(c.e, 17), "collision.tangential_restitution=" + fmt(c.beta, 17),
+                             "collision.friction=inf", "init.rotational_temperature=1.0", "init.seed=" + std::to_string(seed),
+                             "run.duration=1e9", "run.sample_interval=1e9"}));
+      const double n = 4000;
+      double acc = 0, cnt = 0, C = 0;
+      while (C < 30) {
+        sim.advance_to(sim.time() + 0.05);
+        C = 2.0 * static_cast<double>(sim.statistics().pair_collisions) / n;
+        if (C < 15) continue;
+        double tr = 0, rot = 0;
+        for (std::size_t i = 0; i < sim.size(); ++i) tr += norm2(sim.velocity(i)), rot += 0.1 * norm2(sim.angular_velocity(i));
+        acc += rot / tr, cnt += 1;
+      }
+      sum += acc / cnt, sum2 += (acc / cnt) * (acc / cnt), samples += cnt;
     }
-    const double R = acc / cnt;
+    const double R = sum / kSeeds, sd = std::sqrt(std::max(0.0, sum2 / kSeeds - R * R) * kSeeds / (kSeeds - 1));
     figure("T7", "e_n=" + fmt(c.e, 3) + " beta=" + fmt(c.beta, 3) + " R=" + fmt(R) + " theory=" + fmt(c.R) +
-                     " ratio-1=" + fmt(R / c.R - 1, 3) + " samples=" + fmt(cnt, 4));
+                     " ratio-1=" + fmt(R / c.R - 1, 3) + " seed_sd=" + fmt(sd, 2) + " samples=" + fmt(samples, 5));
     EXPECT_NEAR(R / c.R, 1.0, c.tol) << "e_n = " << c.e << ", β = " << c.beta;
   }
 }
