@@ -53,7 +53,7 @@ void BM_ElasticHardSpheres(benchmark::State& state) {
 // Args: N, neighbour-list shell in 0.01 d (0: default; -1: cells).
 BENCHMARK(BM_ElasticHardSpheres)->Args({4000, 0})->Args({32000, 0})->Unit(benchmark::kMillisecond)->MinTime(3.0);
 BENCHMARK(BM_ElasticHardSpheres)->Name("BM_ElasticHardSpheres_Search")->Args({4000, -1})->Args({4000, 30})->Args({4000, 40})
-    ->Args({4000, 50})->Unit(benchmark::kMillisecond)->MinTime(2.0);
+    ->Args({4000, 50})->Args({4000, 60})->Args({4000, 70})->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_ElasticHardSpheres)->Name("BM_ElasticHardSpheres_Scaling")->Args({1000, 0})->Args({10000, 0})->Args({100000, 0})
     ->Args({1000000, 0})->Unit(benchmark::kMillisecond)->MinTime(3.0);
 

@@ -1,7 +1,11 @@
 // Throughput of the physics kernels that run once per event or per sample.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <numbers>
+#include <random>
+#include <vector>
 
 #include "lfo/sim/drive.hpp"
 
@@ -24,5 +28,31 @@ static void BM_WallLaw(benchmark::State& state) {
   state.SetLabel(state.range(0) == 0 ? "biparabolic" : "sine");
 }
 BENCHMARK(BM_WallLaw)->Arg(static_cast<int>(DriveShape::biparabolic))->Arg(static_cast<int>(DriveShape::sine));
+
+// The machine's memory latency against the working set: a pointer chase through one 64-byte
+// record per step in a random cyclic order (each load's address comes from the previous load, so
+// nothing overlaps). The engine's cost per event against N follows these steps: its state is
+// ~360 B per particle, and an event reads a few dozen records of a random neighbourhood.
+static void BM_MemoryLatency(benchmark::State& state) {
+  struct alignas(64) Record {
+    std::uint64_t next;
+    double pad[7];
+  };
+  const auto n = static_cast<std::size_t>(state.range(0)) * 1024 / sizeof(Record);
+  std::vector<Record> v(n);
+  std::vector<std::uint64_t> order(n);
+  for (std::size_t k = 0; k < n; ++k) order[k] = k;
+  std::shuffle(order.begin(), order.end(), std::mt19937_64(1));
+  for (std::size_t k = 0; k < n; ++k) v[order[k]].next = order[(k + 1) % n];
+  std::uint64_t at = order[0];
+  for (auto _ : state) {
+    for (int k = 0; k < 256; ++k) at = v[at].next;
+    benchmark::DoNotOptimize(at);
+  }
+  // Seconds per load (printed with an SI prefix: "15n" is 15 ns).
+  state.counters["latency"] = benchmark::Counter(256.0, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+// Working sets in KiB: L1, L2, then the engine's state at N ≈ 3·10³, 10⁴, 3·10⁴, 10⁵, 10⁶.
+BENCHMARK(BM_MemoryLatency)->Arg(32)->Arg(512)->Arg(1024)->Arg(2048)->Arg(4096)->Arg(12288)->Arg(36864)->Arg(360000)->MinTime(0.5);
 
 BENCHMARK_MAIN();

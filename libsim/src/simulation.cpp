@@ -82,7 +82,8 @@ void Simulation::init(const ParticleStates& state, double t0) {
     throw std::invalid_argument("Simulation: at most " + std::to_string(kIndexMask) +
                                 " particles with engine.neighbours = \"lists\" (use \"cells\")");
   k_.assign(n, Kinematics{});
-  for (std::size_t i = 0; i < n; ++i) k_[i] = Kinematics{state.r[i], t0, state.v[i], 0};
+  for (std::size_t i = 0; i < n; ++i) k_[i] = Kinematics{state.r[i], t0, state.v[i], 0.0};
+  ncoll_.assign(n, 0);
   w_ = state.w;
   book_.assign(n, Book{});
   id_.resize(n);
@@ -147,6 +148,7 @@ void Simulation::reorder() {
   for (std::uint32_t g = 0; g < kGlobalSlots; ++g) times[g] = calendar_.time(g);
   for (std::uint32_t k = 0; k < n; ++k) times[k + kGlobalSlots] = calendar_.time(order[k] + kGlobalSlots);
   permute(k_);
+  permute(ncoll_);
   permute(w_);
   permute(book_);
   permute(id_);
@@ -336,7 +338,7 @@ void Simulation::save_state(io::BlobWriter& w) const {
   w.put(static_cast<std::uint64_t>(k_.size()));
   w.put(now_), w.put(segment_), w.put(sample_k_), w.put(zeno_time_), w.put(zeno_count_), w.put(next_reorder_);
   w.put(stats_);
-  w.put(k_), w.put(w_), w.put(book_);
+  w.put(k_), w.put(ncoll_), w.put(w_), w.put(book_);
   w.put(id_), w.put(slot_of_), w.put(R_), w.put(list_), w.put(cap_);
   w.put(nz_), w.put(head_), w.put(next_), w.put(prev_), w.put(cx_), w.put(cy_), w.put(cz_);
   w.put(calendar_.times());
@@ -348,13 +350,13 @@ void Simulation::restore_state(io::BlobReader& r) {
   if (n != k_.size()) throw std::runtime_error("checkpoint holds " + std::to_string(n) + " particles, the config " + std::to_string(k_.size()));
   r.get(now_), r.get(segment_), r.get(sample_k_), r.get(zeno_time_), r.get(zeno_count_), r.get(next_reorder_);
   r.get(stats_);
-  r.get(k_), r.get(w_), r.get(book_);
+  r.get(k_), r.get(ncoll_), r.get(w_), r.get(book_);
   r.get(id_), r.get(slot_of_), r.get(R_), r.get(list_), r.get(cap_);
   r.get(nz_), r.get(head_), r.get(next_), r.get(prev_), r.get(cx_), r.get(cy_), r.get(cz_);
   std::vector<double> times;
   r.get(times);
   const std::size_t slots = k_.size() + kGlobalSlots;
-  if (times.size() < slots || k_.size() != n || head_.size() != static_cast<std::size_t>(nx_) * ny_ * nz_)
+  if (times.size() < slots || k_.size() != n || ncoll_.size() != n || head_.size() != static_cast<std::size_t>(nx_) * ny_ * nz_)
     throw std::runtime_error("checkpoint state is inconsistent");
   times.resize(slots);
   calendar_.reset(static_cast<std::uint32_t>(slots));
@@ -363,7 +365,7 @@ void Simulation::restore_state(io::BlobReader& r) {
 
 std::size_t Simulation::memory_bytes() const {
   auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
-  return bytes(k_) + bytes(w_) + bytes(book_) + bytes(R_) + bytes(list_) + bytes(head_) + bytes(next_) + bytes(prev_) +
+  return bytes(k_) + bytes(ncoll_) + bytes(w_) + bytes(book_) + bytes(R_) + bytes(list_) + bytes(head_) + bytes(next_) + bytes(prev_) +
          bytes(cx_) + bytes(cy_) + bytes(cz_) + calendar_.memory_bytes();
 }
 
@@ -438,7 +440,7 @@ void Simulation::predict(std::uint32_t i) {
   }
   double best = pairs.t1, second = pairs.t2;
   ParticleEvent ev, ev2;
-  auto pair_event = [&](std::uint32_t j) { return ParticleEvent{EventType::pair, 0, static_cast<std::int32_t>(j), k_[j].ncoll}; };
+  auto pair_event = [&](std::uint32_t j) { return ParticleEvent{EventType::pair, 0, static_cast<std::int32_t>(j), ncoll_[j]}; };
   if (best < kNever) ev = pair_event(pairs.p1);
   if (second < kNever) ev2 = pair_event(pairs.p2);
   auto offer = [&](double tau, const ParticleEvent& e) {
@@ -536,7 +538,7 @@ void Simulation::repredict_invalid(std::uint32_t i) {
   const ParticleEvent second = book_[i].ev2;
   const double t2 = book_[i].t2;
   const bool known = lists_ && !std::isnan(t2) &&
-                     (second.type != EventType::pair || k_[second.partner].ncoll == second.partner_ncoll);
+                     (second.type != EventType::pair || ncoll_[second.partner] == second.partner_ncoll);
   if (!known) {
     predict(i);
     return;
@@ -554,7 +556,7 @@ void Simulation::repredict_invalid(std::uint32_t i) {
   }
   if (now_ + tau < t2) {
     // The pair stays first; the runner-up is unchanged.
-    book_[i].ev = {EventType::pair, 0, static_cast<std::int32_t>(j), k_[j].ncoll};
+    book_[i].ev = {EventType::pair, 0, static_cast<std::int32_t>(j), ncoll_[j]};
     calendar_.set(i + kGlobalSlots, now_ + tau);
   } else {
     // The runner-up moves up; the new runner-up is unknown (the next invalidation re-predicts).
@@ -622,7 +624,7 @@ void Simulation::step() {
   __builtin_prefetch(&k_[i]);  // every particle event reads it: load it with the partner's
   const ParticleEvent ev = book_[i].ev;
   EventType type = ev.type;
-  if (type == EventType::pair && k_[ev.partner].ncoll != ev.partner_ncoll) type = EventType::invalid;
+  if (type == EventType::pair && ncoll_[ev.partner] != ev.partner_ncoll) type = EventType::invalid;
   ++stats_.events_by_type[static_cast<std::size_t>(type)];  // the one place events are counted
   if (params_.engine.check_invariants) {
     check_particle(i);
@@ -681,7 +683,7 @@ void Simulation::advance_particle(std::uint32_t i) {
 }
 
 void Simulation::record_contact(std::uint32_t i, const Impulse& imp) {
-  ++k_[i].ncoll;
+  ++ncoll_[i];
   book_[i].t_last = now_;
   stats_.energy.dissipation += imp.dissipated;
   if (imp.sliding) ++stats_.sliding;

@@ -130,7 +130,7 @@ class Simulation {
     EventType type = EventType::none;
     std::uint8_t face = 0;            ///< side wall or cell face: 0 −x, 1 +x, 2 −y, 3 +y, 4 −z, 5 +z
     std::int32_t partner = -1;        ///< pair partner
-    std::uint64_t partner_ncoll = 0;  ///< partner's collision counter at prediction time
+    std::uint32_t partner_ncoll = 0;  ///< partner's collision counter at prediction time
   };
 
   void init(const ParticleStates& state, double t0);
@@ -199,18 +199,23 @@ class Simulation {
   double eps_v_ = 1e-12;
   bool has_floor_ = true;
 
-  /// The hot part of a particle's state, one cache line: position and velocity at local time t,
-  /// and the collision counter that validates the pair events predicted with it (read with the
-  /// position in every prediction, so it costs no extra cache line).
+  /// The hot part of a particle's state, one cache line: position and velocity at local time t
+  /// (the last word is free; the pair kernel reads the record as two 32-byte halves).
   struct alignas(64) Kinematics {
     Vec3 r;
     double t = 0.0;
     Vec3 v;
-    std::uint64_t ncoll = 0;
+    double spare = 0.0;
   };
 
   // Particle state (structure of arrays), valid at each particle's own time k_[i].t.
   std::vector<Kinematics> k_;
+  /// Collision counters, which validate the pair events predicted with them. A compact array of
+  /// their own (4 bytes a particle: it stays in cache up to N ~ 10⁵), because every popped pair
+  /// event checks its partner's before anything else is known: a cache miss there would stall the
+  /// loop. 32 bits: a stale event would pass only if its partner collided exactly 2³² times
+  /// before it was popped.
+  std::vector<std::uint32_t> ncoll_;
   std::vector<Vec3> w_;
   std::vector<std::uint32_t> id_, slot_of_;
   std::uint64_t next_reorder_ = 0;  ///< pair-collision count of the next renumbering
