@@ -52,7 +52,29 @@ static void BM_MemoryLatency(benchmark::State& state) {
   // Seconds per load (printed with an SI prefix: "15n" is 15 ns).
   state.counters["latency"] = benchmark::Counter(256.0, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
+// The same records read at independent random places (the addresses come from a precomputed
+// table): the out-of-order core overlaps these misses, so the time per load is far below the
+// latency — the difference is what the engine gains where its loads do not depend on each other.
+static void BM_MemoryIndependentLoads(benchmark::State& state) {
+  struct alignas(64) Record {
+    double value;
+    double pad[7];
+  };
+  const auto n = static_cast<std::size_t>(state.range(0)) * 1024 / sizeof(Record);
+  std::vector<Record> v(n, Record{1.0, {}});
+  std::vector<std::uint32_t> at(1u << 16);
+  std::mt19937_64 rng(1);
+  for (auto& a : at) a = static_cast<std::uint32_t>(rng() % n);
+  double sum = 0.0;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    for (int m = 0; m < 256; ++m, ++k) sum += v[at[k & (at.size() - 1)]].value;
+    benchmark::DoNotOptimize(sum);
+  }
+  state.counters["time_per_load"] = benchmark::Counter(256.0, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
 // Working sets in KiB: L1, L2, then the engine's state at N ≈ 3·10³, 10⁴, 3·10⁴, 10⁵, 10⁶.
 BENCHMARK(BM_MemoryLatency)->Arg(32)->Arg(512)->Arg(1024)->Arg(2048)->Arg(4096)->Arg(12288)->Arg(36864)->Arg(360000)->MinTime(0.5);
+BENCHMARK(BM_MemoryIndependentLoads)->Arg(2048)->Arg(12288)->Arg(360000)->MinTime(0.5);
 
 BENCHMARK_MAIN();
