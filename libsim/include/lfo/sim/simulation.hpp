@@ -246,7 +246,6 @@ class Simulation {
   std::vector<std::uint32_t> candidates_, old_list_;  ///< find_neighbours' and renewals' scratch
   /// The 27 image shifts (x, y, z, 0), 4 doubles apart for the 4-wide pair kernel.
   alignas(32) std::array<double, 4 * 27> image_{};
-  Vec3 image(std::uint32_t code) const { return {image_[4 * code], image_[4 * code + 1], image_[4 * code + 2]}; }
   /// Re-collision guard (physics.md §3.1) [PROPOSAL]: a pair predicted at τ = 0 with the last
   /// partner is rejected unless clearly approaching (r·v below −eps_v).
   bool recollision(double tau, std::int32_t j, std::int32_t last_partner, double rv) const {
