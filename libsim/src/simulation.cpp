@@ -82,8 +82,9 @@ void Simulation::init(const ParticleStates& state, double t0) {
     throw std::invalid_argument("Simulation: at most " + std::to_string(kIndexMask) +
                                 " particles with engine.neighbours = \"lists\" (use \"cells\")");
   k_.assign(n, Kinematics{});
-  for (std::size_t i = 0; i < n; ++i) k_[i] = Kinematics{state.r[i], t0, state.v[i], 0.0};
+  for (std::size_t i = 0; i < n; ++i) k_[i] = Kinematics{state.r[i], t0, state.v[i]};
   ncoll_.assign(n, 0);
+  t_last_.assign(n, -std::numeric_limits<double>::infinity());
   w_ = state.w;
   book_.assign(n, Book{});
   id_.resize(n);
@@ -149,6 +150,7 @@ void Simulation::reorder() {
   for (std::uint32_t k = 0; k < n; ++k) times[k + kGlobalSlots] = calendar_.time(order[k] + kGlobalSlots);
   permute(k_);
   permute(ncoll_);
+  permute(t_last_);
   permute(w_);
   permute(book_);
   permute(id_);
@@ -156,7 +158,7 @@ void Simulation::reorder() {
   permute(cy_);
   permute(cz_);
   for (std::uint32_t k = 0; k < n; ++k) {
-    if (book_[k].last_partner >= 0) book_[k].last_partner = newidx[book_[k].last_partner];
+    if (k_[k].last_partner >= 0) k_[k].last_partner = newidx[k_[k].last_partner];
     if (book_[k].ev.partner >= 0) book_[k].ev.partner = newidx[book_[k].ev.partner];
     if (book_[k].ev2.partner >= 0) book_[k].ev2.partner = newidx[book_[k].ev2.partner];
     slot_of_[id_[k]] = k;
@@ -166,7 +168,7 @@ void Simulation::reorder() {
     std::vector<std::uint32_t> lists(list_.size(), 0);
     for (std::uint32_t k = 0; k < n; ++k) {
       const std::uint32_t old = order[k];
-      for (std::uint32_t m = 0; m < book_[k].list_count; ++m) {
+      for (std::uint32_t m = 0; m < k_[k].list_count; ++m) {
         const std::uint32_t e = list_[static_cast<std::size_t>(old) * cap_ + m];
         lists[static_cast<std::size_t>(k) * cap_ + m] = static_cast<std::uint32_t>(newidx[e & kIndexMask]) | (e & ~kIndexMask);
       }
@@ -237,7 +239,7 @@ void Simulation::cell_setup() {
   if (lists_) {
     R_.resize(n);
     for (std::size_t i = 0; i < n; ++i) R_[i] = k_[i].r;
-    for (Book& b : book_) b.list_count = 0;
+    for (Kinematics& k : k_) k.list_count = 0;
     list_.assign(n * cap_, 0);
     for (std::uint32_t c = 0; c < 27; ++c) {
       const double s[3] = {-1.0, 0.0, 1.0};
@@ -338,7 +340,7 @@ void Simulation::save_state(io::BlobWriter& w) const {
   w.put(static_cast<std::uint64_t>(k_.size()));
   w.put(now_), w.put(segment_), w.put(sample_k_), w.put(zeno_time_), w.put(zeno_count_), w.put(next_reorder_);
   w.put(stats_);
-  w.put(k_), w.put(ncoll_), w.put(w_), w.put(book_);
+  w.put(k_), w.put(ncoll_), w.put(t_last_), w.put(w_), w.put(book_);
   w.put(id_), w.put(slot_of_), w.put(R_), w.put(list_), w.put(cap_);
   w.put(nz_), w.put(head_), w.put(next_), w.put(prev_), w.put(cx_), w.put(cy_), w.put(cz_);
   w.put(calendar_.times());
@@ -350,13 +352,13 @@ void Simulation::restore_state(io::BlobReader& r) {
   if (n != k_.size()) throw std::runtime_error("checkpoint holds " + std::to_string(n) + " particles, the config " + std::to_string(k_.size()));
   r.get(now_), r.get(segment_), r.get(sample_k_), r.get(zeno_time_), r.get(zeno_count_), r.get(next_reorder_);
   r.get(stats_);
-  r.get(k_), r.get(ncoll_), r.get(w_), r.get(book_);
+  r.get(k_), r.get(ncoll_), r.get(t_last_), r.get(w_), r.get(book_);
   r.get(id_), r.get(slot_of_), r.get(R_), r.get(list_), r.get(cap_);
   r.get(nz_), r.get(head_), r.get(next_), r.get(prev_), r.get(cx_), r.get(cy_), r.get(cz_);
   std::vector<double> times;
   r.get(times);
   const std::size_t slots = k_.size() + kGlobalSlots;
-  if (times.size() < slots || k_.size() != n || ncoll_.size() != n || head_.size() != static_cast<std::size_t>(nx_) * ny_ * nz_)
+  if (times.size() < slots || k_.size() != n || ncoll_.size() != n || t_last_.size() != n || head_.size() != static_cast<std::size_t>(nx_) * ny_ * nz_)
     throw std::runtime_error("checkpoint state is inconsistent");
   times.resize(slots);
   calendar_.reset(static_cast<std::uint32_t>(slots));
@@ -365,7 +367,7 @@ void Simulation::restore_state(io::BlobReader& r) {
 
 std::size_t Simulation::memory_bytes() const {
   auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
-  return bytes(k_) + bytes(ncoll_) + bytes(w_) + bytes(book_) + bytes(R_) + bytes(list_) + bytes(head_) + bytes(next_) + bytes(prev_) +
+  return bytes(k_) + bytes(ncoll_) + bytes(t_last_) + bytes(w_) + bytes(book_) + bytes(R_) + bytes(list_) + bytes(head_) + bytes(next_) + bytes(prev_) +
          bytes(cx_) + bytes(cy_) + bytes(cz_) + calendar_.memory_bytes();
 }
 
@@ -410,7 +412,7 @@ void Simulation::predict(std::uint32_t i) {
   // One pair candidate: j's position extrapolated to now, shifted by its periodic image.
   auto consider = [&](std::int32_t j, const Vec3& rij, const Vec3& vij) {
     double tau = predict_pair(rij, vij);
-    if (recollision(tau, j, book_[i].last_partner, dot(rij, vij))) ++stats_.recollision_guard, tau = kNever;
+    if (recollision(tau, j, k_[i].last_partner, dot(rij, vij))) ++stats_.recollision_guard, tau = kNever;
     pairs.offer(tau, static_cast<std::uint32_t>(j));
   };
   if (lists_) {
@@ -418,8 +420,8 @@ void Simulation::predict(std::uint32_t i) {
     // times, the guard and the earliest two in list order (pair_kernel.hpp: 4 at a time with AVX).
     const std::uint32_t* list = &list_[static_cast<std::size_t>(i) * cap_];
     prefetch_neighbours(i);
-    const std::int32_t last = book_[i].last_partner;
-    const detail::PairLoop loop{&k_[0].r.x, sizeof(Kinematics) / sizeof(double), list, book_[i].list_count, kImageShift,
+    const std::int32_t last = k_[i].last_partner;
+    const detail::PairLoop loop{&k_[0].r.x, sizeof(Kinematics) / sizeof(double), list, k_[i].list_count, kImageShift,
                                 image_.data(), now_, g_, ri, vi, last >= 0 ? static_cast<std::uint32_t>(last) : ~0u, eps_v_};
     const detail::PairBest b = avx_ ? detail::pair_best_avx(loop) : detail::pair_best_scalar(loop);
     stats_.recollision_guard += b.guarded;
@@ -550,7 +552,7 @@ void Simulation::repredict_invalid(std::uint32_t i) {
   const Vec3 rij{min_image(ri.x - rj.x, px_, Lx_), min_image(ri.y - rj.y, py_, Ly_), min_image(ri.z - rj.z, pz_, Lz_)};
   const Vec3 vij = flight_velocity(ki.v, tau_i, g_) - flight_velocity(kj.v, tau_j, g_);
   double tau = predict_pair(rij, vij);
-  if (recollision(tau, static_cast<std::int32_t>(j), book_[i].last_partner, dot(rij, vij))) {
+  if (recollision(tau, static_cast<std::int32_t>(j), k_[i].last_partner, dot(rij, vij))) {
     ++stats_.recollision_guard;
     tau = kNever;
   }
@@ -666,7 +668,7 @@ void Simulation::check_particle(std::uint32_t i) const {
     if (1.0 - norm(d) > kTol) fail("overlaps particle " + std::to_string(j) + " by " + std::to_string(1.0 - norm(d)));
   };
   if (lists_) {
-    for (std::uint32_t k = 0; k < book_[i].list_count; ++k)
+    for (std::uint32_t k = 0; k < k_[i].list_count; ++k)
       check(static_cast<std::int32_t>(list_[static_cast<std::size_t>(i) * cap_ + k] & kIndexMask));
   } else {
     for_each_neighbour_cell(cx_[i], cy_[i], cz_[i], [&](std::uint32_t cell, double, double, double, int) {
@@ -684,7 +686,7 @@ void Simulation::advance_particle(std::uint32_t i) {
 
 void Simulation::record_contact(std::uint32_t i, const Impulse& imp) {
   ++ncoll_[i];
-  book_[i].t_last = now_;
+  t_last_[i] = now_;
   stats_.energy.dissipation += imp.dissipated;
   if (imp.sliding) ++stats_.sliding;
 }
@@ -698,6 +700,7 @@ void Simulation::process_pair(std::uint32_t i) {
     __builtin_prefetch(&R_[i]);  // the renewal-time prediction reads the list centres
     __builtin_prefetch(&R_[j]);
     calendar_.prefetch(j + kGlobalSlots);  // (i's: at the start of its prediction)
+    __builtin_prefetch(&t_last_[i]), __builtin_prefetch(&t_last_[j]);  // the TC test below
     prefetch_neighbours(j);
   }
   advance_particle(i);
@@ -708,7 +711,7 @@ void Simulation::process_pair(std::uint32_t i) {
   const Vec3 n = (1.0 / dist) * rij;  // from j to i (physics.md §4.1)
   // TC model (physics.md §5): elastic if either partner collided less than t_c ago.
   const double tc = params_.collision.t_c;
-  const bool elastic = now_ - book_[i].t_last < tc || now_ - book_[j].t_last < tc;
+  const bool elastic = now_ - t_last_[i] < tc || now_ - t_last_[j] < tc;
   SphereVelocity si{k_[i].v, w_[i]}, sj{k_[j].v, w_[j]};
   const Impulse imp = collide_spheres(si, sj, n, kRadius, pair_law_, elastic, params_.collision.tc_tangential);
   if (!imp.approaching) {
@@ -721,8 +724,8 @@ void Simulation::process_pair(std::uint32_t i) {
   k_[j].v = sj.v, w_[j] = sj.w;
   record_contact(i, imp);
   record_contact(j, Impulse{});  // its dissipation is the pair's, counted once
-  book_[i].last_partner = static_cast<std::int32_t>(j);
-  book_[j].last_partner = static_cast<std::int32_t>(i);
+  k_[i].last_partner = static_cast<std::int32_t>(j);
+  k_[j].last_partner = static_cast<std::int32_t>(i);
   ++stats_.pair_collisions;
   if (elastic) ++stats_.tc_elastic;
   stats_.max_overlap = std::max(stats_.max_overlap, 1.0 - dist);
@@ -737,7 +740,7 @@ void Simulation::process_pair(std::uint32_t i) {
 void Simulation::process_floor(std::uint32_t i) {
   advance_particle(i);
   const WallState w = wall();
-  const bool elastic = now_ - book_[i].t_last < params_.wall_collision.t_c;
+  const bool elastic = now_ - t_last_[i] < params_.wall_collision.t_c;
   SphereVelocity si{k_[i].v, w_[i]};
   const Impulse imp = collide_wall(si, Vec3{0.0, 0.0, 1.0}, Vec3{0.0, 0.0, w.v}, kRadius, wall_law_, elastic,
                                    params_.wall_collision.tc_tangential);
@@ -761,7 +764,7 @@ void Simulation::process_floor(std::uint32_t i) {
     }
   }
   record_contact(i, imp);
-  book_[i].last_partner = kFloorPartner;
+  k_[i].last_partner = kFloorPartner;
   predict(i);
 }
 
@@ -771,7 +774,7 @@ void Simulation::process_side_wall(std::uint32_t i, std::uint8_t face) {
   // Normal into the box (physics.md §4.4); the side walls move with the box: v_wall = v_w ẑ.
   const double sign = (face & 1) ? -1.0 : 1.0;
   const Vec3 n = face < 2 ? Vec3{sign, 0.0, 0.0} : Vec3{0.0, sign, 0.0};
-  const bool elastic = now_ - book_[i].t_last < params_.wall_collision.t_c;
+  const bool elastic = now_ - t_last_[i] < params_.wall_collision.t_c;
   SphereVelocity si{k_[i].v, w_[i]};
   const Impulse imp = collide_wall(si, n, Vec3{0.0, 0.0, w.v}, kRadius, wall_law_, elastic,
                                    params_.wall_collision.tc_tangential);
@@ -783,7 +786,7 @@ void Simulation::process_side_wall(std::uint32_t i, std::uint8_t face) {
     if (elastic) ++stats_.tc_elastic;
   }
   record_contact(i, imp);
-  book_[i].last_partner = kWallPartner - face;
+  k_[i].last_partner = kWallPartner - face;
   predict(i);
 }
 
@@ -818,17 +821,17 @@ void Simulation::process_cell(std::uint32_t i, std::uint8_t face) {
 // move only at renewals: no cell-crossing events.
 // ---------------------------------------------------------------------------------------------
 void Simulation::list_add(std::uint32_t i, std::uint32_t entry) {
-  if (book_[i].list_count == cap_) grow_list_capacity();
-  list_[static_cast<std::size_t>(i) * cap_ + book_[i].list_count++] = entry;
+  if (k_[i].list_count == cap_) grow_list_capacity();
+  list_[static_cast<std::size_t>(i) * cap_ + k_[i].list_count++] = entry;
 }
 
 void Simulation::list_remove(std::uint32_t i, std::uint32_t j) {
   std::uint32_t* list = &list_[static_cast<std::size_t>(i) * cap_];
-  const std::uint32_t n = book_[i].list_count;
+  const std::uint32_t n = k_[i].list_count;
   for (std::uint32_t k = 0; k < n; ++k)
     if ((list[k] & kIndexMask) == j) {
       list[k] = list[n - 1];
-      --book_[i].list_count;
+      --k_[i].list_count;
       return;
     }
 }
@@ -838,7 +841,7 @@ void Simulation::grow_list_capacity() {
   const std::uint32_t cap = 2 * cap_;
   std::vector<std::uint32_t> grown(k_.size() * cap, 0);
   for (std::size_t i = 0; i < k_.size(); ++i)
-    std::copy_n(&list_[i * cap_], book_[i].list_count, &grown[i * cap]);
+    std::copy_n(&list_[i * cap_], k_[i].list_count, &grown[i * cap]);
   list_.swap(grown);
   cap_ = cap;
 }
@@ -908,10 +911,10 @@ void Simulation::process_neighbour_list(std::uint32_t i) {
   // The new list replaces the old one; a neighbour's own list changes only where the membership
   // (or the image, after a wrap) changed — most neighbours stay, and their lists, at random
   // places in memory, are not touched.
-  const std::uint32_t n_old = book_[i].list_count;
+  const std::uint32_t n_old = k_[i].list_count;
   old_list_.assign(&list_[static_cast<std::size_t>(i) * cap_], &list_[static_cast<std::size_t>(i) * cap_] + n_old);
   const std::uint32_t kept = find_neighbours(i);
-  book_[i].list_count = 0;
+  k_[i].list_count = 0;
   for (std::uint32_t m = 0; m < kept; ++m) list_add(i, candidates_[m]);
   auto contains = [](const std::uint32_t* first, std::uint32_t n, std::uint32_t e) {
     bool found = false;  // no early exit: a fixed, predictable loop

@@ -159,7 +159,7 @@ class Simulation {
   /// Starts loading the kinematic records of i's list (a hint: they are read soon after).
   void prefetch_neighbours(std::uint32_t i) const {
     const std::uint32_t* list = &list_[static_cast<std::size_t>(i) * cap_];
-    for (std::uint32_t k = 0, n = book_[i].list_count; k < n; ++k) __builtin_prefetch(&k_[list[k] & kIndexMask]);
+    for (std::uint32_t k = 0, n = k_[i].list_count; k < n; ++k) __builtin_prefetch(&k_[list[k] & kIndexMask]);
   }
   void list_remove(std::uint32_t i, std::uint32_t j);
   void grow_list_capacity();
@@ -199,13 +199,16 @@ class Simulation {
   double eps_v_ = 1e-12;
   bool has_floor_ = true;
 
-  /// The hot part of a particle's state, one cache line: position and velocity at local time t
-  /// (the last word is free; the pair kernel reads the record as two 32-byte halves).
+  /// The hot part of a particle's state, one cache line: position and velocity at local time t,
+  /// and what every prediction of the particle reads with them: its last partner (the
+  /// re-collision guard) and its neighbour-list length. (The pair kernel reads a neighbour's
+  /// record as two 32-byte halves and ignores the last word.)
   struct alignas(64) Kinematics {
     Vec3 r;
     double t = 0.0;
     Vec3 v;
-    double spare = 0.0;
+    std::int32_t last_partner = -1;  ///< particle index, or kFloorPartner / kWallPartner − face
+    std::uint32_t list_count = 0;    ///< entries in the neighbour list (lists mode)
   };
 
   // Particle state (structure of arrays), valid at each particle's own time k_[i].t.
@@ -216,19 +219,18 @@ class Simulation {
   /// loop. 32 bits: a stale event would pass only if its partner collided exactly 2³² times
   /// before it was popped.
   std::vector<std::uint32_t> ncoll_;
+  /// TC clock (physics.md §5): time of each particle's last collision.
+  std::vector<double> t_last_;
   std::vector<Vec3> w_;
   std::vector<std::uint32_t> id_, slot_of_;
   std::uint64_t next_reorder_ = 0;  ///< pair-collision count of the next renumbering
-  /// A particle's event bookkeeping, one cache line (read and written together at its events).
-  struct alignas(64) Book {
+  /// A particle's event bookkeeping, half a cache line (read and written together at its events).
+  struct alignas(32) Book {
     ParticleEvent ev;   ///< the earliest event (its time is the calendar's)
     /// Second-earliest candidate and its time (lists mode): an invalidated pair event then needs
     /// only that one pair re-predicted, not the whole neighbourhood. NaN: unknown.
     ParticleEvent ev2;
     double t2 = std::numeric_limits<double>::quiet_NaN();
-    double t_last = -std::numeric_limits<double>::infinity();  ///< TC clock: time of the last collision
-    std::int32_t last_partner = -1;  ///< particle index, or kFloorPartner / kWallPartner − face
-    std::uint32_t list_count = 0;    ///< entries in the neighbour list (lists mode)
   };
   std::vector<Book> book_;
 
