@@ -13,8 +13,7 @@
 namespace lfo::sim::detail {
 
 namespace {
-/// The re-collision guard (physics.md §3.1) [PROPOSAL] on one candidate.
-bool guarded(double tau, std::uint32_t j, double b, const PairLoop& L) { return tau == 0.0 && j == L.last && b > -L.eps_v; }
+bool guarded(double tau, std::uint32_t j, double b, const PairLoop& L) { return recollision_guard(tau, j, L.last, b, L.eps_v); }
 
 /// Positions are reported only with a contact.
 PairBest finish(double t1, std::uint32_t k1, double t2, std::uint32_t k2, std::uint32_t guards) {

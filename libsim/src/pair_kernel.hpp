@@ -73,6 +73,13 @@ struct TopTwo {
   }
 };
 
+/// The re-collision guard (physics.md §3.1) [PROPOSAL] on one candidate: a contact at τ = 0 with
+/// the last partner (`last`; any value above the index bits for none) is dropped unless clearly
+/// approaching, r·v < −eps_v. The one rule for both kernels and the engine's other predictions.
+inline bool recollision_guard(double tau, std::uint32_t j, std::uint32_t last, double rv, double eps_v) {
+  return tau == 0.0 && j == last && rv > -eps_v;
+}
+
 PairBest pair_best_scalar(const PairLoop& loop);
 PairBest pair_best_avx(const PairLoop& loop);
 bool cpu_has_avx();

@@ -412,7 +412,8 @@ void Simulation::predict(std::uint32_t i) {
   // One pair candidate: j's position extrapolated to now, shifted by its periodic image.
   auto consider = [&](std::int32_t j, const Vec3& rij, const Vec3& vij) {
     double tau = predict_pair(rij, vij);
-    if (recollision(tau, j, k_[i].last_partner, dot(rij, vij))) ++stats_.recollision_guard, tau = kNever;
+    if (detail::recollision_guard(tau, static_cast<std::uint32_t>(j), last_index(k_[i].last_partner), dot(rij, vij), eps_v_))
+      ++stats_.recollision_guard, tau = kNever;
     pairs.offer(tau, static_cast<std::uint32_t>(j));
   };
   if (lists_) {
@@ -420,9 +421,8 @@ void Simulation::predict(std::uint32_t i) {
     // times, the guard and the earliest two in list order (pair_kernel.hpp: 4 at a time with AVX).
     const std::uint32_t* list = &list_[static_cast<std::size_t>(i) * cap_];
     prefetch_neighbours(i);
-    const std::int32_t last = k_[i].last_partner;
     const detail::PairLoop loop{&k_[0].r.x, sizeof(Kinematics) / sizeof(double), list, k_[i].list_count, kImageShift,
-                                image_.data(), now_, g_, ri, vi, last >= 0 ? static_cast<std::uint32_t>(last) : ~0u, eps_v_};
+                                image_.data(), now_, g_, ri, vi, last_index(k_[i].last_partner), eps_v_};
     const detail::PairBest b = avx_ ? detail::pair_best_avx(loop) : detail::pair_best_scalar(loop);
     stats_.recollision_guard += b.guarded;
     pairs.t1 = b.t1, pairs.t2 = b.t2;
@@ -552,7 +552,7 @@ void Simulation::repredict_invalid(std::uint32_t i) {
   const Vec3 rij{min_image(ri.x - rj.x, px_, Lx_), min_image(ri.y - rj.y, py_, Ly_), min_image(ri.z - rj.z, pz_, Lz_)};
   const Vec3 vij = flight_velocity(ki.v, tau_i, g_) - flight_velocity(kj.v, tau_j, g_);
   double tau = predict_pair(rij, vij);
-  if (recollision(tau, static_cast<std::int32_t>(j), k_[i].last_partner, dot(rij, vij))) {
+  if (detail::recollision_guard(tau, j, last_index(k_[i].last_partner), dot(rij, vij), eps_v_)) {
     ++stats_.recollision_guard;
     tau = kNever;
   }

@@ -248,10 +248,9 @@ class Simulation {
   std::vector<std::uint32_t> candidates_, old_list_;  ///< find_neighbours' and renewals' scratch
   /// The 27 image shifts (x, y, z, 0), 4 doubles apart for the 4-wide pair kernel.
   alignas(32) std::array<double, 4 * 27> image_{};
-  /// Re-collision guard (physics.md §3.1) [PROPOSAL]: a pair predicted at τ = 0 with the last
-  /// partner is rejected unless clearly approaching (r·v below −eps_v).
-  bool recollision(double tau, std::int32_t j, std::int32_t last_partner, double rv) const {
-    return tau == 0.0 && j == last_partner && rv > -eps_v_;
+  /// The last partner as a particle index for the re-collision guard (~0u: a wall or none).
+  static std::uint32_t last_index(std::int32_t last_partner) {
+    return last_partner >= 0 ? static_cast<std::uint32_t>(last_partner) : ~0u;
   }
   bool avx_ = false;  ///< the 4-wide pair kernel (CPU with AVX, unless LFO_SIMD=off)
   std::uint32_t cap_ = 32;  ///< list capacity, a multiple of 4 (the pair kernel reads whole blocks of 4)
