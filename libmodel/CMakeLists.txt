@@ -1,7 +1,11 @@
 # libmodel: two-phase inputs, the models, their ODEs, spectra and fits (namespace lfo::model).
 # It never includes or links libsim: its input is data (run folders or in-memory series).
 add_library(lfo_model
+  src/cushion.cpp
+  src/ensemble.cpp
   src/fits.cpp
+  src/least_squares.cpp
+  src/lfo_fit.cpp
   src/models.cpp
   src/ode.cpp
   src/run_data.cpp

@@ -20,6 +20,7 @@ lfo_add_test(test_sim_drive SOURCES sim/test_drive.cpp LIBS lfo::sim)
 lfo_add_test(test_sim_lattice SOURCES sim/test_lattice.cpp LIBS lfo::sim)
 lfo_add_test(test_model_models SOURCES model/test_models.cpp LIBS lfo::model)
 lfo_add_test(test_model_spectrum SOURCES model/test_spectrum.cpp LIBS lfo::model)
+lfo_add_test(test_model_ensemble SOURCES model/test_ensemble.cpp LIBS lfo::model)
 lfo_add_test(test_model_ode SOURCES model/test_ode.cpp LIBS lfo::model Boost::headers)
 
 # The command-line tools: exit codes and one-line errors.

@@ -30,6 +30,11 @@ double omega0_thermodynamic(double h_g, double gamma, double g) {
   return std::sqrt(gamma * g / h_g);  // physics.md §7.2
 }
 
+double omega0_cushion(double h_cushion, double gamma, double g) {
+  require_positive("h_cushion", h_cushion);
+  return omega0_thermodynamic(h_cushion, gamma, g);  // the same spring, another height (§7.5)
+}
+
 ForcedOscillator ForcedOscillator::from_inputs(double rho_g, double m_s, double m_g, double S, double omega, double g) {
   require_positive("m_g", m_g);
   require_positive("omega", omega);

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <numbers>
 #include <stdexcept>
@@ -63,6 +64,7 @@ struct Memory {
   void* mem;
   Memory(SUNContext ctx) : mem(CVodeCreate(CV_ADAMS, ctx)) {
     if (!mem) throw std::runtime_error("CVODE: CVodeCreate failed");
+    CVodeSetErrFile(mem, nullptr);  // no diagnostics on stderr: every flag becomes one exception message
   }
   ~Memory() { CVodeFree(&mem); }
   Memory(const Memory&) = delete;
@@ -171,6 +173,28 @@ OdePrediction omega0_ode(const FullEquation& e, double periods, double transient
   // Stop when the interface reaches the plate (the denominator's sign is lost), §7.3.
   const auto stop = [&e](double t, const double* y) { return y[0] - e.A * std::sin(e.omega * t) <= 0.0; };
   return predict_from(rhs, {e.equilibrium(), 0.0}, e.omega, periods, transient_periods, stop);
+}
+
+double omega0_forced_oscillator(double rho_g, double m_s, double m_g, double S, double A, double g) {
+  if (!(S > 0) || !(A > 0)) return std::numeric_limits<double>::quiet_NaN();
+  const double omega = std::sqrt(S * g) / A;
+  const ForcedOscillator f = ForcedOscillator::from_inputs(rho_g, m_s, m_g, S, omega, g);
+  if (!(f.omega0 < 0.5 * omega)) return f.omega0;  // outside the LFO window: the line is ω₀ itself
+  return omega0_ode(f, 0.0).omega0;
+}
+
+std::optional<double> omega0_full_equation(double rho_g, double m_s, double F, double S, double A, double g,
+                                           bool sign_corrected) {
+  if (!(S > 0) || !(A > 0) || !(F > m_s)) return std::nullopt;
+  FullEquation e;
+  e.rho_g = rho_g, e.m_s = m_s, e.F = F, e.A = A, e.omega = std::sqrt(S * g) / A, e.g = g, e.sign_corrected = sign_corrected;
+  try {
+    const OdePrediction p = omega0_ode(e);
+    if (p.completed) return p.omega0;
+  } catch (const std::runtime_error&) {
+    // A singular denominator stops CVODE: the model breaks down, no prediction.
+  }
+  return std::nullopt;
 }
 
 }  // namespace lfo::model

@@ -96,9 +96,19 @@ RunData read_run(const std::filesystem::path& dir) {
   RunData r;
   r.dir = dir;
   r.config = read_string_attr(f.id, "config");
+  // The ensemble key and seed as libsim records them; folders written before lfo 0.2 lack them:
+  // then the config text without its seed line is the key, and the seed is read from it.
+  r.ensemble_key = read_string_attr(f.id, "ensemble_key");
+  const bool keyed = !r.ensemble_key.empty();
   std::istringstream cfg(r.config);
-  for (std::string line; std::getline(cfg, line);)
-    if (line.rfind("seed =", 0) != 0) r.ensemble_key += line + "\n";
+  for (std::string line; std::getline(cfg, line);) {
+    if (line.rfind("seed =", 0) == 0) {
+      r.seed = std::stoll(line.substr(6));
+    } else if (!keyed) {
+      r.ensemble_key += line + "\n";
+    }
+  }
+  if (H5Aexists(f.id, "seed") > 0) r.seed = static_cast<std::int64_t>(read_attr(f.id, "seed", where));
   r.n = read_attr(f.id, "n", where);
   r.lx = read_attr(f.id, "lx", where);
   r.ly = read_attr(f.id, "ly", where);

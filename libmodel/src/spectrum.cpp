@@ -1,10 +1,6 @@
 #include "lfo/model/spectrum.hpp"
 
 #include <fftw3.h>
-#include <gsl/gsl_blas.h>
-#include <gsl/gsl_errno.h>
-#include <gsl/gsl_multifit_nlinear.h>
-#include <gsl/gsl_vector.h>
 
 #include <algorithm>
 #include <cmath>
@@ -13,6 +9,7 @@
 #include <numbers>
 #include <string>
 
+#include "lfo/model/lfo_fit.hpp"
 #include "lfo/model/models.hpp"
 
 namespace lfo::model {
@@ -63,34 +60,42 @@ Spectrum power_spectrum(const TimeSeries& z) {
 }
 
 Spectrum average(const std::vector<Spectrum>& spectra) {
+  std::vector<const Spectrum*> p;
+  for (const auto& s : spectra) p.push_back(&s);
+  return average(p);
+}
+
+Spectrum average(const std::vector<const Spectrum*>& spectra) {
   if (spectra.empty()) throw InputError("no spectra to average");
-  Spectrum a = spectra[0];
+  Spectrum a = *spectra[0];
   for (std::size_t r = 1; r < spectra.size(); ++r) {
-    if (spectra[r].length != a.length || std::fabs(spectra[r].dt - a.dt) > 1e-12 * a.dt)
+    if (spectra[r]->length != a.length || std::fabs(spectra[r]->dt - a.dt) > 1e-12 * a.dt)
       throw InputError("spectra to average differ in length or sampling interval");
-    for (std::size_t j = 0; j < a.psd.size(); ++j) a.psd[j] += spectra[r].psd[j];
+    for (std::size_t j = 0; j < a.psd.size(); ++j) a.psd[j] += spectra[r]->psd[j];
   }
   for (double& p : a.psd) p /= static_cast<double>(spectra.size());
   return a;
 }
 
+bool near_drive_line(const Spectrum& s, std::size_t j, double omega_drive, int exclude_bins) {
+  if (omega_drive <= 0) return false;
+  const double n = std::round(s.omega[j] / omega_drive);
+  return n >= 1 && std::fabs(s.omega[j] - n * omega_drive) <= (exclude_bins + 0.5) * s.domega();
+}
+
 Smoothed log_bin(const Spectrum& s, double omega_drive, int bins_per_decade, int min_points, int exclude_bins) {
   Smoothed out;
   if (s.omega.empty()) return out;
-  const double dw = s.domega();
-  auto excluded = [&](std::size_t j) {
-    if (omega_drive <= 0) return false;
-    const double n = std::round(s.omega[j] / omega_drive);
-    return n >= 1 && std::fabs(s.omega[j] - n * omega_drive) <= (exclude_bins + 0.5) * dw;
-  };
   const double lw0 = std::log10(s.omega.front());
-  double sum_w = 0, sum_p = 0;
+  double sum_w = 0, sum_p = 0, first = 0, last = 0;
   int count = 0;
   long current = 0;
   auto flush = [&] {
     if (count == 0) return;
     out.omega.push_back(sum_w / count);
     out.psd.push_back(sum_p / count);
+    out.lo.push_back(first);
+    out.hi.push_back(last);
     sum_w = sum_p = 0;
     count = 0;
   };
@@ -100,78 +105,39 @@ Smoothed log_bin(const Spectrum& s, double omega_drive, int bins_per_decade, int
       if (count >= min_points) flush();  // a bin with too few DFT bins merges with the next
       current = bin;
     }
-    if (excluded(j)) continue;
+    if (near_drive_line(s, j, omega_drive, exclude_bins)) continue;
+    if (count == 0) first = s.omega[j];
+    last = s.omega[j];
     sum_w += s.omega[j], sum_p += s.psd[j], ++count;
   }
   flush();
   return out;
 }
 
-namespace {
-
-// Damped-oscillator spectrum fitted in log space: r = log P_model − log P_data, parameters
-// x = (log P_L, log ω_n, log γ).
-struct FitData {
-  const std::vector<double>* w;
-  const std::vector<double>* p;
-};
-
-int residuals(const gsl_vector* x, void* data, gsl_vector* f) {
-  const auto* d = static_cast<FitData*>(data);
-  const double PL = std::exp(gsl_vector_get(x, 0)), wn = std::exp(gsl_vector_get(x, 1)), g = std::exp(gsl_vector_get(x, 2));
-  for (std::size_t i = 0; i < d->w->size(); ++i) {
-    const double w = (*d->w)[i];
-    const double model = PL * wn * wn * wn * wn / ((wn * wn - w * w) * (wn * wn - w * w) + g * g * w * w);
-    gsl_vector_set(f, i, std::log(model) - std::log((*d->p)[i]));
-  }
-  return GSL_SUCCESS;
-}
-
-void fit_oscillator(const std::vector<double>& w, const std::vector<double>& p, double w0_guess, double low, LfoPeak& out) {
-  if (w.size() < 4) return;
-  gsl_set_error_handler_off();  // GSL's default handler aborts; every status is checked here
-  FitData data{&w, &p};
-  gsl_multifit_nlinear_fdf fdf;
-  fdf.f = residuals;
-  fdf.df = nullptr;  // finite-difference Jacobian
-  fdf.fvv = nullptr;
-  fdf.n = w.size();
-  fdf.p = 3;
-  fdf.params = &data;
-  gsl_multifit_nlinear_parameters params = gsl_multifit_nlinear_default_parameters();
-  std::unique_ptr<gsl_multifit_nlinear_workspace, decltype(&gsl_multifit_nlinear_free)> ws(
-      gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &params, fdf.n, fdf.p), &gsl_multifit_nlinear_free);
-  if (!ws) return;
-  std::unique_ptr<gsl_vector, decltype(&gsl_vector_free)> x(gsl_vector_alloc(3), &gsl_vector_free);
-  gsl_vector_set(x.get(), 0, std::log(std::max(low, 1e-300)));
-  gsl_vector_set(x.get(), 1, std::log(w0_guess));
-  gsl_vector_set(x.get(), 2, std::log(0.5 * w0_guess));
-  if (gsl_multifit_nlinear_init(x.get(), &fdf, ws.get()) != GSL_SUCCESS) return;
-  int info = 0;
-  const int status = gsl_multifit_nlinear_driver(200, 1e-10, 1e-10, 1e-10, nullptr, nullptr, &info, ws.get());
-  const gsl_vector* sol = gsl_multifit_nlinear_position(ws.get());
-  out.fit_PL = std::exp(gsl_vector_get(sol, 0));
-  out.fit_omega_n = std::exp(gsl_vector_get(sol, 1));
-  out.fit_gamma = std::exp(gsl_vector_get(sol, 2));
-  const double arg = out.fit_omega_n * out.fit_omega_n - 0.5 * out.fit_gamma * out.fit_gamma;
-  out.fit_peak = arg > 0 ? std::sqrt(arg) : 0.0;
-  out.fit_ok = status == GSL_SUCCESS && arg > 0 && std::isfinite(out.fit_peak);
-}
-
-}  // namespace
-
-LfoPeak find_peak(const Spectrum& s, double omega_drive, int bins_per_decade) {
+LfoWindow lfo_window(const Spectrum& s, double omega_drive) {
   if (!(omega_drive > 0)) throw InputError("drive frequency omega must be > 0 to place the LFO window");
-  const Smoothed sm = log_bin(s, omega_drive, bins_per_decade);
-  const double lo = 10 * s.domega(), hi = 0.5 * omega_drive;
-  LfoPeak peak;
+  return {10 * s.domega(), 0.5 * omega_drive};  // physics.md §6.2
+}
+
+std::size_t window_argmax(const Smoothed& sm, const LfoWindow& w) {
   std::size_t best = sm.omega.size();
   for (std::size_t i = 0; i < sm.omega.size(); ++i)
-    if (sm.omega[i] >= lo && sm.omega[i] <= hi && (best == sm.omega.size() || sm.psd[i] > sm.psd[best])) best = i;
+    if (sm.omega[i] >= w.lo && sm.omega[i] <= w.hi && (best == sm.omega.size() || sm.psd[i] > sm.psd[best])) best = i;
   if (best == sm.omega.size())
     throw InputError("no spectrum point in the LFO window [10 Δω, ω/2]: the series is too short for this drive");
+  return best;
+}
+
+LfoPeak find_peak(const Spectrum& s, double omega_drive, int bins_per_decade) {
+  const LfoWindow win = lfo_window(s, omega_drive);
+  const Smoothed sm = log_bin(s, omega_drive, bins_per_decade);
+  const double lo = win.lo;
+  LfoPeak peak;
+  const std::size_t best = window_argmax(sm, win);
   peak.omega0 = sm.omega[best];
   peak.peak_psd = sm.psd[best];
+  peak.bin_lo = sm.lo[best];
+  peak.bin_hi = sm.hi[best];
   // Low-frequency plateau [10 Δω, ω₀/5] (physics.md §6.3) with its log-log slope.
   double sum = 0, n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
   for (std::size_t i = 0; i < sm.omega.size(); ++i)
@@ -190,10 +156,10 @@ LfoPeak find_peak(const Spectrum& s, double omega_drive, int bins_per_decade) {
     peak.plateau_slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
     peak.plateau_ok = std::fabs(peak.plateau_slope) < 0.3;
   }
-  std::vector<double> fw, fp;
-  for (std::size_t i = 0; i < sm.omega.size(); ++i)
-    if (sm.omega[i] >= lo && sm.omega[i] <= hi && sm.psd[i] > 0) fw.push_back(sm.omega[i]), fp.push_back(sm.psd[i]);
-  fit_oscillator(fw, fp, peak.omega0, peak.low_psd > 0 ? peak.low_psd : peak.peak_psd, peak);  // NaN > 0 is false
+  const OscillatorFit fit = fit_oscillator_spectrum(s, omega_drive);
+  peak.fit_omega_n = fit.omega_n, peak.fit_gamma = fit.gamma, peak.fit_PL = fit.PL;
+  peak.fit_peak = fit.peak;
+  peak.fit_ok = fit.ok;
   return peak;
 }
 

@@ -26,6 +26,7 @@ TEST(Models, BadInputNamesTheQuantity) {
   EXPECT_THROW(omega0_thermodynamic(std::numeric_limits<double>::quiet_NaN()), InputError);
   try {
     omega0_continuum(0.1, -2.0);
+    FAIL() << "a negative m_s was accepted";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("m_s = -2 is out of range"), std::string::npos) << e.what();
   }

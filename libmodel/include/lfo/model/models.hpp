@@ -23,6 +23,10 @@ double omega0_continuum(double rho_g, double m_s, double g = 1.0);
 /// Thermodynamic model [PAPER, physics.md §7.2]: ω₀² = γ g / h_g, with γ = 1.67 in the paper.
 double omega0_thermodynamic(double h_g, double gamma = 1.67, double g = 1.0);
 
+/// Cushion variant of the thermodynamic model [PROPOSAL, physics.md §7.5; not the paper's]:
+/// ω₀² = γ g / h_cushion, h_cushion the dilute layer's height under the cluster (cushion.hpp).
+double omega0_cushion(double h_cushion, double gamma = 1.67, double g = 1.0);
+
 /// The paper's forced oscillator ξ'' + ω₀² ξ = F₀ cos(2ωt) + C (physics.md §7.1) [PAPER]:
 /// ω₀² = g ρ_g/m_s, F₀ = (3/2) g ρ_g S/m_s, C = (1/2) ρ_g S/m_s + g (m_g/m_s − 1),
 /// with the drive b(t) = A sin(ωt) and S = A²ω².

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include "lfo/model/models.hpp"
@@ -50,5 +51,15 @@ struct OdePrediction {
 };
 OdePrediction omega0_ode(const ForcedOscillator& f, double xi0, double periods = 2000, double transient_periods = 100);
 OdePrediction omega0_ode(const FullEquation& e, double periods = 2000, double transient_periods = 100);
+
+/// ω₀ of the paper's forced oscillator (§7.1) with measured inputs, integrated from its S-free
+/// rest: the LFO peak of ξ(t)'s spectrum (ω = √(S g)/A). When √(gρ_g/m_s) lies outside the LFO
+/// window (≥ ω/2) the line is ω₀ itself and that is returned. NaN without a drive (S or A ≤ 0).
+double omega0_forced_oscillator(double rho_g, double m_s, double m_g, double S, double A, double g = 1.0);
+
+/// ω₀ of the full pre-approximation equation (§7.3), started at its S-free equilibrium;
+/// nothing when the interface reaches the plate, the integration fails, or F ≤ m_s.
+std::optional<double> omega0_full_equation(double rho_g, double m_s, double F, double S, double A, double g,
+                                           bool sign_corrected);
 
 }  // namespace lfo::model

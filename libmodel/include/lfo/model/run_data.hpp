@@ -2,6 +2,7 @@
 // the interface. Analysis codes may instead fill RunData in memory.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -14,7 +15,9 @@ namespace lfo::model {
 struct RunData {
   std::filesystem::path dir;
   std::string config;        ///< the run's resolved config (TOML text)
-  std::string ensemble_key;  ///< config without its seed line: runs with equal keys form an ensemble
+  std::string ensemble_key;  ///< the run.h5 attribute `ensemble_key` (a hash of the resolved config without
+                             ///< the seed); older folders: the config text without its seed line
+  std::int64_t seed = -1;    ///< the run's init.seed (−1: not recorded)
   double n = 0, lx = 0, ly = 0, g = 1, amplitude = 0, omega = 0, period = 0, strength = 0, gamma = 0;
   double sample_interval = 0;
   TimeSeries z_cm;                 ///< z_cm(t) after the transient

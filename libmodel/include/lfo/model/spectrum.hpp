@@ -33,6 +33,7 @@ Spectrum power_spectrum(const TimeSeries& z);
 
 /// The ensemble average (1/R) Σ P^(r) of spectra on the same grid.
 Spectrum average(const std::vector<Spectrum>& spectra);
+Spectrum average(const std::vector<const Spectrum*>& spectra);
 
 /// Log-binned smoothing [PROPOSAL, physics.md §6.2]: `bins_per_decade` bins, bins holding fewer
 /// than `min_points` DFT bins merged with the next; the DFT bins within ±`exclude_bins` of the
@@ -40,8 +41,23 @@ Spectrum average(const std::vector<Spectrum>& spectra);
 struct Smoothed {
   std::vector<double> omega;  ///< mean ω of the DFT bins in the log bin
   std::vector<double> psd;    ///< their mean PSD
+  std::vector<double> lo, hi; ///< the lowest and highest DFT frequency in the log bin
 };
 Smoothed log_bin(const Spectrum& s, double omega_drive, int bins_per_decade = 30, int min_points = 3, int exclude_bins = 3);
+
+/// Whether DFT bin j lies within ±`exclude_bins` bins of a drive line nω (n ≥ 1) [PROPOSAL §6.2].
+bool near_drive_line(const Spectrum& s, std::size_t j, double omega_drive, int exclude_bins = 3);
+
+/// The LFO window [10 Δω, ω/2] of physics.md §6.2, where ω₀ is sought [rad/t_g]. Throws
+/// InputError for a drive frequency that is not > 0.
+struct LfoWindow {
+  double lo = 0, hi = 0;
+};
+LfoWindow lfo_window(const Spectrum& s, double omega_drive);
+
+/// Index of the largest smoothed point inside the window; throws InputError when the window
+/// holds none (the series is too short for the drive).
+std::size_t window_argmax(const Smoothed& sm, const LfoWindow& w);
 
 /// The broad LFO peak (physics.md §6.2, §6.3, §6.4).
 struct LfoPeak {
@@ -52,7 +68,9 @@ struct LfoPeak {
   double I0_log = 0.0;       ///< log10(P̄_s(ω₀)/P_low)
   double plateau_slope = 0.0;  ///< log-log slope over the P_low window
   bool plateau_ok = false;   ///< |slope| < 0.3
-  // Damped-oscillator fit P = P_L ω_n⁴/((ω_n² − ω²)² + γ² ω²) over the same window [PROPOSAL].
+  double bin_lo = 0.0, bin_hi = 0.0;  ///< the DFT frequencies the argmax's log bin spans: its resolution
+  // Damped-oscillator fit P = P_L ω_n⁴/((ω_n² − ω²)² + γ² ω²) of the peak region
+  // (fit_oscillator_spectrum, lfo_fit.hpp) [PROPOSAL].
   double fit_omega_n = 0.0, fit_gamma = 0.0, fit_PL = 0.0;
   double fit_peak = 0.0;     ///< sqrt(ω_n² − γ²/2), the fitted peak [rad/t_g]
   bool fit_ok = false;
