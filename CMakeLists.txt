@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(lfo VERSION 0.1.0
+project(lfo VERSION 0.2.0
         DESCRIPTION "Low-frequency oscillations of vibrated granular columns: EDMD simulator and continuum models"
         LANGUAGES C CXX)   # C: FindHDF5 and SUNDIALS probe with C
 
@@ -27,6 +27,10 @@ option(LFO_CHECK_INVARIANTS "Check engine invariants (overlap, box) at every eve
 option(LFO_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(LFO_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(LFO_BUILD_TOOLS "Build lfo-sim and lfo-model" ON)
+
+# The version string has one home, project(VERSION): every target that prints or writes it gets it.
+add_library(lfo_version INTERFACE)
+target_compile_definitions(lfo_version INTERFACE LFO_VERSION="${PROJECT_VERSION}")
 
 add_library(lfo_warnings INTERFACE)
 target_compile_options(lfo_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion

@@ -26,7 +26,7 @@ target_include_directories(lfo_sim
 target_compile_features(lfo_sim PUBLIC cxx_std_20)
 target_link_libraries(lfo_sim
   PUBLIC nlohmann_json::nlohmann_json
-  PRIVATE tomlplusplus::tomlplusplus HDF5::HDF5 $<BUILD_INTERFACE:lfo_warnings>)
+  PRIVATE tomlplusplus::tomlplusplus HDF5::HDF5 $<BUILD_INTERFACE:lfo_warnings> $<BUILD_INTERFACE:lfo_version>)
 # std::sqrt without the errno branch (lfo never reads errno): 2% fewer instructions per collision
 # (callgrind), bit-identical results.
 target_compile_options(lfo_sim PRIVATE -fno-math-errno -fno-trapping-math)

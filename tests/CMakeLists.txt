@@ -59,3 +59,4 @@ lfo_add_test(test_validation_bulk SOURCES validation/test_bulk.cpp LIBS lfo::sim
 lfo_add_test(test_validation_ball SOURCES validation/test_ball.cpp LIBS lfo::sim LABELS validation)
 lfo_add_test(test_validation_barometric SOURCES validation/test_barometric.cpp LIBS lfo::sim LABELS validation)
 lfo_add_test(test_validation_invariants SOURCES validation/test_invariants.cpp LIBS lfo::sim LABELS validation)
+lfo_add_test(test_validation_dilute_gas SOURCES validation/test_dilute_gas.cpp LIBS lfo::sim LABELS validation)

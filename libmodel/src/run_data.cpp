@@ -103,12 +103,21 @@ RunData read_run(const std::filesystem::path& dir) {
   std::istringstream cfg(r.config);
   for (std::string line; std::getline(cfg, line);) {
     if (line.rfind("seed =", 0) == 0) {
-      r.seed = std::stoll(line.substr(6));
+      try {
+        r.seed = std::stoll(line.substr(6));
+      } catch (const std::exception&) {
+        throw InputError(where + ": malformed config attribute: the seed line '" + line.substr(0, 40) + "' is not an integer");
+      }
     } else if (!keyed) {
       r.ensemble_key += line + "\n";
     }
   }
-  if (H5Aexists(f.id, "seed") > 0) r.seed = static_cast<std::int64_t>(read_attr(f.id, "seed", where));
+  if (H5Aexists(f.id, "seed") > 0) {
+    const hid_t a = H5Aopen(f.id, "seed", H5P_DEFAULT);
+    std::uint64_t seed = 0;
+    if (H5Aread(a, H5T_NATIVE_UINT64, &seed) >= 0) r.seed = static_cast<std::int64_t>(seed);
+    H5Aclose(a);
+  }
   r.n = read_attr(f.id, "n", where);
   r.lx = read_attr(f.id, "lx", where);
   r.ly = read_attr(f.id, "ly", where);

@@ -4,6 +4,7 @@
 #include <array>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <type_traits>
 #include <variant>
@@ -486,6 +487,16 @@ void visit_config(const Params& p, const ConfigVisitor& f) {
   f("engine", "neighbours", str(p.engine.neighbours));
   f("engine", "neighbour_shell", p.engine.neighbour_shell);
   f("engine", "check_invariants", p.engine.check_invariants);
+}
+
+std::string ensemble_key(const Params& p) {
+  Params q = p;
+  q.init.seed = 0;
+  std::uint64_t h = 14695981039346656037ull;  // FNV-1a 64, the standard constants
+  for (const unsigned char c : to_toml(q)) h = (h ^ c) * 1099511628211ull;
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
 }
 
 std::string to_toml(const Params& p) {

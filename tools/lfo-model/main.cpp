@@ -266,7 +266,7 @@ int cmd_predict(PredictOptions o) {
 int main(int argc, char** argv) {
   CLI::App app{"lfo-model: LFO frequency from spectra and from the continuum and thermodynamic models"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "lfo-model 0.1.0");
+  app.set_version_flag("--version", "lfo-model " LFO_VERSION);
 
   std::vector<std::string> dirs;
   FitOptions fo;

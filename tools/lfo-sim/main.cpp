@@ -326,7 +326,7 @@ int cmd_resume(const std::string& dir, bool quiet, bool json) {
 int main(int argc, char** argv) {
   CLI::App app{"lfo-sim: event-driven simulation of a vertically vibrated column of rough inelastic spheres"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "lfo-sim 0.1.0");
+  app.set_version_flag("--version", "lfo-sim " LFO_VERSION);
 
   std::string config;
   std::vector<std::string> sets;

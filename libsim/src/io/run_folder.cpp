@@ -53,6 +53,12 @@ void attr_string(hid_t obj, const char* name, const std::string& value) {
   check(H5Awrite(a, type, &text), "write attribute");
 }
 
+void attr_uint64(hid_t obj, const char* name, std::uint64_t value) {
+  H5 space(H5Screate(H5S_SCALAR), H5Sclose, "create dataspace");
+  H5 a(H5Acreate2(obj, name, H5T_NATIVE_UINT64, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose, "create attribute");
+  check(H5Awrite(a, H5T_NATIVE_UINT64, &value), "write attribute");
+}
+
 void attr_double(hid_t obj, const char* name, double value) {
   H5 space(H5Screate(H5S_SCALAR), H5Sclose, "create scalar space");
   H5 a(H5Acreate2(obj, name, H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose, "create attribute");
@@ -158,9 +164,11 @@ void write_hdf5(const std::filesystem::path& path, const Simulation& sim, const 
   const double samples = static_cast<double>(std::max<std::int64_t>(1, rec.samples()));
   const double area = p.box.lx * p.box.ly;
   H5 file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose, "create file");
-  attr_string(file, "lfo_version", "0.1.0");
+  attr_string(file, "lfo_version", LFO_VERSION);
   attr_string(file, "format", "lfo run 1 (docs/file-formats.md)");
   attr_string(file, "config", config_toml);
+  attr_string(file, "ensemble_key", ensemble_key(p));
+  attr_uint64(file, "seed", p.init.seed);
   attr_double(file, "n", static_cast<double>(sim.size()));
   attr_double(file, "lx", p.box.lx);
   attr_double(file, "ly", p.box.ly);

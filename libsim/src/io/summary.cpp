@@ -12,7 +12,7 @@ nlohmann::json summary_json(const Simulation& sim, double wall_seconds) {
   const Params& p = sim.params();
   const double n = static_cast<double>(sim.size());
   nlohmann::json j;
-  j["lfo_version"] = "0.1.0";
+  j["lfo_version"] = LFO_VERSION;
   j["n"] = sim.size();
   j["events"] = s.events;
   nlohmann::json by_type = nlohmann::json::object();

@@ -56,6 +56,11 @@ nlohmann::json derived_json(const Params& p);
 /// parse_config(to_toml(p)) == p.
 std::string to_toml(const Params& p);
 
+/// The ensemble key of a run: FNV-1a 64 (standard offset basis 14695981039346656037) of
+/// to_toml(p) with init.seed set to 0, as 16 hex digits. Runs with equal keys differ only in
+/// their seed: one ensemble (run.h5 attribute `ensemble_key`; libmodel groups by it).
+std::string ensemble_key(const Params& p);
+
 /// Every valid "section.key" of the schema, in documentation order.
 std::span<const std::string_view> config_keys();
 
