@@ -590,8 +590,15 @@ double Simulation::predict_floor(std::uint32_t, const Vec3& ri, const Vec3& vi, 
 // ---------------------------------------------------------------------------------------------
 // The loop
 // ---------------------------------------------------------------------------------------------
-void Simulation::advance_to(double t) {
-  while (calendar_.top_time() <= t) step();
+void Simulation::advance_to(double t, const std::atomic<bool>* stop) {
+  if (stop) {
+    for (std::uint32_t n = 1; calendar_.top_time() <= t; ++n) {
+      step();
+      if ((n & 4095u) == 0 && stop->load(std::memory_order_relaxed)) return;
+    }
+  } else {
+    while (calendar_.top_time() <= t) step();
+  }
   if (t > now_) now_ = t;
 }
 

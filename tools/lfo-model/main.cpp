@@ -65,6 +65,7 @@ void write_spectrum(const fs::path& path, const Spectrum& s, const Smoothed& sm,
 /// One ensemble as JSON: every quantity with its `_error` (null: unknown), then the pieces.
 nlohmann::json to_json(const EnsembleAnalysis& a) {
   nlohmann::json g;
+  g["lfo_version"] = LFO_VERSION;
   g["runs"] = a.dirs.size();
   g["seeds"] = a.seeds;
   g["S"] = num(a.S);
@@ -82,6 +83,7 @@ nlohmann::json to_json(const EnsembleAnalysis& a) {
   g["fft_fit_disagree"] = a.fft_fit_disagree;
   g["fit_window"] = {a.fit.window_lo, a.fit.window_hi};
   g["fit_points"] = a.fit.points;
+  g["fit_PL"] = num(a.fit.ok ? a.fit.PL : NAN);  // P_L of P = P_L ω_n⁴/((ω_n² − ω²)² + γ²ω²) [d² t_g]
   g["acf_max_lag"] = num(a.acf.max_lag);
   g["acf_amplitude"] = num(a.acf.ok ? a.acf.amplitude : NAN);
   g["plateau_ok"] = a.peak.plateau_ok;

@@ -132,7 +132,7 @@ void run_job(Job& job) {
     double next_ckpt = dc > 0 ? (std::floor(sim.time() / dc) + 1) * dc : t_end * 2;
     while (sim.time() < t_end) {
       const double target = std::min({t_end, next_ckpt, sim.time() + step});
-      sim.advance_to(target);
+      sim.advance_to(target, &g_stop);  // returns early on SIGINT/SIGTERM
       job.fraction = sim.time() / t_end;
       job.events = sim.statistics().events;
       if (sim.time() >= next_ckpt && sim.time() < t_end) {

@@ -12,6 +12,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -88,8 +89,11 @@ class Simulation {
   /// Starts from given particle states at time t0 (tests, restarts).
   Simulation(const Params& p, const ParticleStates& state, double t0 = 0.0);
 
-  /// Processes every event with time ≤ t; afterwards the state is viewed at t.
-  void advance_to(double t);
+  /// Processes every event with time ≤ t; afterwards the state is viewed at t. With `stop`, the
+  /// flag is read every 4096 events and, once set, the call returns at that event (time() < t):
+  /// a signal is honoured within milliseconds however long the slice. Stopping between two
+  /// events leaves a state from which a checkpoint resumes bit for bit.
+  void advance_to(double t, const std::atomic<bool>* stop = nullptr);
   /// Runs to the end of the configured run (transient + window).
   void run() { advance_to(params_.derived.t_end); }
 
