@@ -35,6 +35,9 @@ if(LFO_BUILD_TOOLS)
   add_test(NAME cli.signal_latency COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/signal_latency.sh $<TARGET_FILE:lfo-sim>
            ${CMAKE_CURRENT_BINARY_DIR}/signal_latency_work)
   set_tests_properties(cli.signal_latency PROPERTIES TIMEOUT 60)
+  add_test(NAME cli.writers_ensemble COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/writers_ensemble.sh $<TARGET_FILE:lfo-sim>
+           ${CMAKE_CURRENT_BINARY_DIR}/writers_ensemble_work)
+  set_tests_properties(cli.writers_ensemble PROPERTIES TIMEOUT 120)
   add_test(NAME cli.model COMMAND ${CMAKE_COMMAND} -DMODEL=$<TARGET_FILE:lfo-model> -DSIM=$<TARGET_FILE:lfo-sim>
            -DWORK=${CMAKE_CURRENT_BINARY_DIR}/model_cli_work -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/model_cli.cmake)
   add_test(NAME cli.exit_codes COMMAND ${CMAKE_COMMAND} -DLFO_SIM=$<TARGET_FILE:lfo-sim>

@@ -15,6 +15,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 #include <vector>
 
@@ -91,7 +93,38 @@ int cmd_check(const std::string& config, const std::vector<std::string>& sets, b
 // ---------------------------------------------------------------------------------------------
 // Runs
 // ---------------------------------------------------------------------------------------------
+/// One writer per run folder: an exclusive flock on DIR/.lfo-lock, held while the process writes
+/// the folder (released by the kernel when it exits, however it exits). The file holds the
+/// writer's PID, named when a second process is refused (exit 2).
+class FolderLock {
+ public:
+  explicit FolderLock(const fs::path& dir) : path_(dir / ".lfo-lock") {
+    fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw std::runtime_error(path_.string() + ": cannot open the folder's lock file");
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      char buf[32] = {0};
+      const ssize_t n = ::pread(fd_, buf, sizeof buf - 1, 0);
+      ::close(fd_);
+      const std::string pid = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string("unknown");
+      throw BadInput("'" + dir.string() + "' is being written by a live lfo-sim (PID " + pid +
+                     "): wait for it to finish or stop it (SIGTERM checkpoints it)");
+    }
+    const std::string me = std::to_string(::getpid());
+    if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, me.data(), me.size(), 0) != static_cast<ssize_t>(me.size())) {
+      // The lock holds without the PID; only the refusal's message loses it.
+    }
+  }
+  ~FolderLock() { ::close(fd_); }
+  FolderLock(const FolderLock&) = delete;
+  FolderLock& operator=(const FolderLock&) = delete;
+
+ private:
+  fs::path path_;
+  int fd_ = -1;
+};
+
 struct Job {
+  std::unique_ptr<FolderLock> lock;  ///< taken before the folder is touched
   Params params;
   fs::path dir;
   std::string config_toml;
@@ -109,6 +142,11 @@ void clear_run_folder(const fs::path& dir) {
   for (const char* f : {"config.toml", "run.h5", "summary.json", "profile_lab.csv", "profile_floor.csv",
                         "profile_centred.csv", "checkpoint.bin"})
     fs::remove(dir / f);
+  // Temporary files of an earlier writer that died mid-write (".NAME.tmp", files.cpp).
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string n = e.path().filename().string();
+    if (e.is_regular_file() && n.size() > 5 && n.front() == '.' && n.ends_with(".tmp")) fs::remove(e.path());
+  }
   if (fs::is_directory(dir / "snapshots"))
     for (const auto& e : fs::directory_iterator(dir / "snapshots"))
       if (e.path().extension() == ".vtk") fs::remove(e.path());
@@ -246,6 +284,10 @@ std::vector<std::int64_t> parse_seeds(const std::string& spec) {
     }
   }
   if (out.empty()) throw BadInput("--seeds '" + spec + "': no seed given");
+  std::vector<std::int64_t> sorted = out;
+  std::sort(sorted.begin(), sorted.end());
+  if (const auto d = std::adjacent_find(sorted.begin(), sorted.end()); d != sorted.end())
+    throw BadInput("--seeds '" + spec + "': seed " + std::to_string(*d) + " is given twice (one realisation, one folder)");
   return out;
 }
 
@@ -296,29 +338,66 @@ int cmd_run(const RunOptions& o) {
     if (fs::exists(j->dir / "config.toml") && !o.force)
       throw BadInput("output folder '" + j->dir.string() + "' holds a run (use --force to overwrite, or lfo-sim resume)");
   if (fs::exists(root) && !fs::is_directory(root)) throw BadInput("--out '" + out + "' exists and is not a folder");
-  for (auto& j : jobs) {
+  for (auto& j : jobs) {  // every lock first: a live writer anywhere refuses the whole command
     fs::create_directories(j->dir);
+    j->lock = std::make_unique<FolderLock>(j->dir);
+  }
+  for (auto& j : jobs) {
     clear_run_folder(j->dir);
     lfo::sim::io::write_file_atomic(j->dir / "config.toml", j->config_toml);
   }
-  return run_jobs(jobs, o.jobs, o.quiet, o.json);
+  return run_jobs(jobs, std::min<int>(o.jobs, static_cast<int>(jobs.size())), o.quiet, o.json);
 }
 
-int cmd_resume(const std::string& dir, bool quiet, bool json) {
-  const fs::path d(dir);
-  if (!fs::exists(d / "config.toml")) throw BadInput("'" + dir + "' is not a run folder (no config.toml)");
-  if (!fs::exists(d / "checkpoint.bin")) {
-    if (fs::exists(d / "summary.json")) throw BadInput("'" + dir + "' has finished (summary.json is there); nothing to resume");
-    throw BadInput("'" + dir + "' has no checkpoint.bin to resume from");
-  }
+bool finished_run(const fs::path& d) { return fs::exists(d / "summary.json") && fs::exists(d / "run.h5") && !fs::exists(d / "checkpoint.bin"); }
+
+/// The job that completes the run folder `d`: from its checkpoint, or from the start when it was
+/// stopped before its first one (config.toml only; the run is then repeated bit for bit).
+std::unique_ptr<Job> resume_job(const fs::path& d) {
   auto job = std::make_unique<Job>();
+  job->lock = std::make_unique<FolderLock>(d);
   job->params = lfo::sim::load_config(d / "config.toml");
   job->dir = d;
   job->config_toml = lfo::sim::to_toml(job->params);
-  job->resume = true;
+  job->resume = fs::exists(d / "checkpoint.bin");
+  if (!job->resume) {
+    clear_run_folder(d);  // partial files of a run that never checkpointed
+    lfo::sim::io::write_file_atomic(d / "config.toml", job->config_toml);
+  }
+  return job;
+}
+
+/// A run folder: continue it. An ensemble folder (seed-NNNN/ members): finish every unfinished
+/// member, leave the finished ones alone.
+int cmd_resume(const std::string& dir, int threads, bool quiet, bool json) {
+  const fs::path d(dir);
+  if (dir.empty()) throw BadInput("resume: the folder name is empty");
+  if (!fs::is_directory(d)) throw BadInput("'" + dir + "' is not a folder");
   std::vector<std::unique_ptr<Job>> jobs;
-  jobs.push_back(std::move(job));
-  return run_jobs(jobs, 1, quiet, json);
+  if (fs::exists(d / "config.toml")) {
+    if (finished_run(d)) throw BadInput("'" + dir + "' has finished (summary.json is there); nothing to resume");
+    jobs.push_back(resume_job(d));
+  } else {
+    std::vector<fs::path> members;
+    for (const auto& e : fs::directory_iterator(d))
+      if (e.is_directory() && e.path().filename().string().rfind("seed-", 0) == 0 && fs::exists(e.path() / "config.toml"))
+        members.push_back(e.path());
+    if (members.empty()) throw BadInput("'" + dir + "' is not a run folder (no config.toml) and not an ensemble (no seed-*/config.toml)");
+    std::sort(members.begin(), members.end());
+    std::size_t done = 0;
+    for (const auto& m : members) {
+      if (finished_run(m)) {
+        ++done;
+        continue;
+      }
+      jobs.push_back(resume_job(m));
+    }
+    if (jobs.empty()) throw BadInput("'" + dir + "': all " + std::to_string(done) + " members have finished; nothing to resume");
+    if (!quiet)
+      std::cerr << "lfo-sim: " << dir << ": " << done << " of " << members.size() << " members finished; completing "
+                << jobs.size() << "\n";
+  }
+  return run_jobs(jobs, std::min<int>(threads, static_cast<int>(jobs.size())), quiet, json);
 }
 
 }  // namespace
@@ -350,8 +429,10 @@ int main(int argc, char** argv) {
 
   std::string resume_dir;
   bool rquiet = false, rjson = false;
-  auto* resume = app.add_subcommand("resume", "Continue an interrupted run from its last checkpoint");
-  resume->add_option("dir", resume_dir, "Run folder")->required();
+  int rjobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  auto* resume = app.add_subcommand("resume", "Continue an interrupted run from its last checkpoint, or finish an ensemble");
+  resume->add_option("dir", resume_dir, "Run folder, or an ensemble folder (its seed-NNNN/ members)")->required();
+  resume->add_option("--jobs", rjobs, "Members in parallel for an ensemble (default: the cores)")->check(CLI::Range(1, 1024));
   resume->add_flag("--quiet", rquiet, "Print nothing but errors");
   resume->add_flag("--json", rjson, "Print the summary as JSON");
 
@@ -360,7 +441,7 @@ int main(int argc, char** argv) {
   try {
     if (check->parsed()) return cmd_check(config, sets, json);
     if (run->parsed()) return cmd_run(ro);
-    if (resume->parsed()) return cmd_resume(resume_dir, rquiet, rjson);
+    if (resume->parsed()) return cmd_resume(resume_dir, rjobs, rquiet, rjson);
   } catch (const lfo::sim::ConfigError& e) {
     std::cerr << "lfo-sim: error: " << e.what() << "\n";
     return kExitBadInput;
