@@ -38,6 +38,9 @@ if(LFO_BUILD_TOOLS)
   add_test(NAME cli.writers_ensemble COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/writers_ensemble.sh $<TARGET_FILE:lfo-sim>
            ${CMAKE_CURRENT_BINARY_DIR}/writers_ensemble_work)
   set_tests_properties(cli.writers_ensemble PROPERTIES TIMEOUT 120)
+  add_test(NAME cli.full_disk COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/full_disk.sh $<TARGET_FILE:lfo-sim>
+           ${CMAKE_CURRENT_BINARY_DIR}/full_disk_work)
+  set_tests_properties(cli.full_disk PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
   add_test(NAME cli.model COMMAND ${CMAKE_COMMAND} -DMODEL=$<TARGET_FILE:lfo-model> -DSIM=$<TARGET_FILE:lfo-sim>
            -DWORK=${CMAKE_CURRENT_BINARY_DIR}/model_cli_work -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/model_cli.cmake)
   add_test(NAME cli.exit_codes COMMAND ${CMAKE_COMMAND} -DLFO_SIM=$<TARGET_FILE:lfo-sim>

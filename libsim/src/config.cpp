@@ -397,7 +397,8 @@ Params parse_config(std::string_view toml_text, std::span<const std::string> ove
   }
   const double def_sample = p.drive.shape == DriveShape::none ? 0.1 : 0.05;
   p.run.sample_interval = r.number("run.sample_interval", def_sample, 0.0, kInf, true, true);
-  p.run.checkpoint_interval = r.number("run.checkpoint_interval", 0.0, 0.0, kInf, false, true);
+  // A run is never lost for more than 100 periods (or 100 t_g) of work by default (issue #12.5).
+  p.run.checkpoint_interval = r.number("run.checkpoint_interval", 100.0, 0.0, kInf, false, true);
 
   // [output]
   p.output.profile_bin = r.number("output.profile_bin", 0.25, 0.0, kInf, true, true);

@@ -185,7 +185,23 @@ void run_job(Job& job) {
         return;
       }
     }
-    lfo::sim::io::write_outputs(job.dir, sim, rec, wall_before + elapsed(), job.config_toml);
+    try {
+      lfo::sim::io::write_outputs(job.dir, sim, rec, wall_before + elapsed(), job.config_toml);
+    } catch (const std::exception& e) {
+      // A full disk or a failed write: keep the run as a checkpoint (the outputs' temporary file
+      // is gone, freeing its space) so that `resume` writes the outputs once there is room.
+      try {
+        lfo::sim::io::write_checkpoint(job.dir, sim, rec, wall_before + elapsed(), job.config_toml);
+        job.error = std::string("cannot write the outputs: ") + e.what() + "; the finished run is kept in checkpoint.bin: " +
+                    "lfo-sim resume " + job.dir.string() + " writes them once the cause (a full disk?) is fixed";
+      } catch (const std::exception& e2) {
+        job.error = std::string("cannot write the outputs: ") + e.what() + ", nor a checkpoint: " + e2.what() +
+                    (fs::exists(job.dir / "checkpoint.bin") ? "; the last periodic checkpoint stands: lfo-sim resume " + job.dir.string()
+                                                             : "; the run is lost");
+      }
+      job.status = kExitRuntime;
+      return;
+    }
     job.summary = lfo::sim::io::summary_json(sim, wall_before + elapsed());
     fs::remove(job.dir / "checkpoint.bin");
     job.fraction = 1.0;

@@ -1,6 +1,8 @@
 #include "lfo/sim/io/files.hpp"
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 #include <unistd.h>
@@ -12,12 +14,15 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view conte
   name.append(path.filename().string()).append(".tmp");
   const std::filesystem::path tmp = path.parent_path() / name;
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw std::runtime_error(path.string() + ": cannot write (" + tmp.string() + ")");
+  if (!f) throw std::runtime_error(path.string() + ": cannot write (" + tmp.string() + ": " + std::strerror(errno) + ")");
   const bool ok = std::fwrite(content.data(), 1, content.size(), f) == content.size() && std::fflush(f) == 0 &&
                   ::fsync(fileno(f)) == 0;
+  const int err = errno;
   if (std::fclose(f) != 0 || !ok) {
-    std::filesystem::remove(tmp);
-    throw std::runtime_error(path.string() + ": write failed");
+    const int why = ok ? errno : err;
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error(path.string() + ": write failed (" + std::strerror(why) + ")");
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);

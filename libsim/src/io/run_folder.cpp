@@ -6,6 +6,7 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <mutex>
 #include <sstream>
 #include <vector>
 
@@ -158,12 +159,22 @@ std::string csv(const ProfileColumns& c, const char* zname, bool full) {
   return os.str();
 }
 
-void write_hdf5(const std::filesystem::path& path, const Simulation& sim, const observe::Recorder& rec,
-                const std::string& config_toml) {
+/// The run file, built in memory (HDF5's core driver without a backing store) and returned as its
+/// bytes: HDF5 never writes the disk itself, so a full disk or a failed write cannot leave it with
+/// an open, half-flushed file (which crashed HDF5 at exit) — write_file_atomic writes the bytes.
+std::string write_hdf5(const std::filesystem::path& dest, const Simulation& sim, const observe::Recorder& rec,
+                       const std::string& config_toml) {
+  // Debian's HDF5 is built without thread safety and an ensemble writes from several threads:
+  // one HDF5 user at a time.
+  static std::mutex hdf5;
+  const std::lock_guard<std::mutex> one(hdf5);
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // no HDF5-DIAG on stderr: every status is checked here
   const Params& p = sim.params();
   const double samples = static_cast<double>(std::max<std::int64_t>(1, rec.samples()));
   const double area = p.box.lx * p.box.ly;
-  H5 file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose, "create file");
+  H5 fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "create a file access list");
+  check(H5Pset_fapl_core(fapl, 1 << 20, 0), "select the in-memory driver");
+  H5 file(H5Fcreate(dest.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), H5Fclose, "create the in-memory file");
   attr_string(file, "lfo_version", LFO_VERSION);
   attr_string(file, "format", "lfo run 1 (docs/file-formats.md)");
   attr_string(file, "config", config_toml);
@@ -231,6 +242,12 @@ void write_hdf5(const std::filesystem::path& path, const Simulation& sim, const 
     dataset(g, "velocity_z", vz, {nz, nx}, "d/t_g", "mean velocity; [z][x]");
     dataset(g, "temperature", T, {nz, nx}, "m d^2/t_g^2", "(m/3)<|v - V|^2>; [z][x]");
   }
+  check(H5Fflush(file, H5F_SCOPE_GLOBAL), "flush the file image");
+  const ssize_t size = H5Fget_file_image(file, nullptr, 0);
+  if (size <= 0) throw std::runtime_error("HDF5: cannot size the file image");
+  std::string image(static_cast<std::size_t>(size), '\0');
+  if (H5Fget_file_image(file, image.data(), image.size()) != size) throw std::runtime_error("HDF5: cannot copy the file image");
+  return image;
 }
 
 }  // namespace
@@ -240,14 +257,24 @@ void write_outputs(const std::filesystem::path& dir, const Simulation& sim, cons
   const Params& p = sim.params();
   const double samples = static_cast<double>(std::max<std::int64_t>(1, rec.samples()));
   const double area = p.box.lx * p.box.ly;
-  const std::filesystem::path tmp = dir / ".run.h5.tmp";
-  write_hdf5(tmp, sim, rec, config_toml);
-  std::filesystem::rename(tmp, dir / "run.h5");
-  write_file_atomic(dir / "profile_lab.csv", csv(columns(rec.lab(), samples, area), "z", true));
-  write_file_atomic(dir / "profile_floor.csv", csv(columns(rec.floor_frame(), samples, area), "z", true));
-  write_file_atomic(dir / "profile_centred.csv", csv(columns(rec.centred(), samples, area), "zeta", false));
-  nlohmann::json s = summary_json(sim, wall_seconds);
-  write_file_atomic(dir / "summary.json", s.dump(2) + "\n");
+  // All or nothing: a failed write (a full disk) removes what this call wrote, so that no run
+  // folder holds outputs without their summary, and their space is free for a checkpoint.
+  std::vector<std::filesystem::path> written;
+  auto put = [&](const char* name, const std::string& content) {
+    write_file_atomic(dir / name, content);
+    written.push_back(dir / name);
+  };
+  try {
+    put("run.h5", write_hdf5(dir / "run.h5", sim, rec, config_toml));
+    put("profile_lab.csv", csv(columns(rec.lab(), samples, area), "z", true));
+    put("profile_floor.csv", csv(columns(rec.floor_frame(), samples, area), "z", true));
+    put("profile_centred.csv", csv(columns(rec.centred(), samples, area), "zeta", false));
+    put("summary.json", summary_json(sim, wall_seconds).dump(2) + "\n");
+  } catch (...) {
+    std::error_code ec;
+    for (const auto& f : written) std::filesystem::remove(f, ec);
+    throw;
+  }
 }
 
 void write_checkpoint(const std::filesystem::path& dir, const Simulation& sim, const observe::Recorder& rec,

@@ -97,7 +97,7 @@ struct RunParams {
   double duration = 0.0;             ///< measured window after the transient
   double transient = 0.0;            ///< transient before measurements start
   double sample_interval = 0.0;      ///< time between samples
-  double checkpoint_interval = 0.0;  ///< simulated time between checkpoints; 0: only at the end and on signals
+  double checkpoint_interval = 100.0;  ///< simulated time between checkpoints (T or t_g); 0: only on signals and failures
 
   bool operator==(const RunParams&) const = default;
 };
