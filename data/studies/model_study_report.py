@@ -1,0 +1,292 @@
+#!/usr/bin/python3
+"""The model study's report (issue #11): fits every ensemble of a study folder with lfo-model and
+writes docs/models-vs-simulation.md with its tables and docs/figures/*.png.
+
+    /usr/bin/python3 data/studies/model_study_report.py --study runs/model-study \
+        --lfo-model build/tools/lfo-model --docs docs
+
+Needs Debian's python3-numpy and python3-matplotlib (use /usr/bin/python3). Called by
+data/studies/model-study.sh after the runs; it can be re-run alone on a finished study.
+"""
+import argparse
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+
+try:
+    import numpy as np
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+except ImportError as e:  # one line, exit 2: a missing package is bad input to this script
+    sys.exit(f"model_study_report.py: {e}: install Debian's python3-numpy and python3-matplotlib, run with /usr/bin/python3")
+
+GAMMA = 1.67
+# Point name -> (group, label). The main grid first, then fillings, variants, hold-outs.
+GROUPS = [("grid", "A = 1 and A = 0.4 over S (5×5, F = 12)"),
+          ("filling", "fillings at A = 1, S = 400"),
+          ("variant", "sensitivity variants of A = 1, S = 400"),
+          ("holdout", "hold-out columns (not seen when the cushion model was proposed)")]
+
+
+def classify(name):
+    if name.startswith("A4-") or name.endswith("-lx10"):
+        return "holdout"
+    if "-F" in name:
+        return "filling"
+    if name.count("-") >= 2:
+        return "variant"
+    return "grid"
+
+
+def fit_point(lfo_model, point_dir):
+    seeds = sorted(os.path.join(point_dir, d) for d in os.listdir(point_dir) if d.startswith("seed-")
+                   and os.path.exists(os.path.join(point_dir, d, "run.h5")))
+    if not seeds:
+        return None
+    out = subprocess.run([lfo_model, "fit", *seeds, "--json"], capture_output=True, text=True)
+    if out.returncode != 0:
+        print(f"model_study_report.py: lfo-model fit failed on {point_dir}: {out.stderr.strip()}", file=sys.stderr)
+        return None
+    d = json.loads(out.stdout)
+    g = d[0] if isinstance(d, list) else d["ensembles"][0]
+    g["name"] = os.path.basename(point_dir)
+    g["group"] = classify(g["name"])
+    g["F"] = None
+    return g
+
+
+def v(g, k):
+    x = g.get(k)
+    return float("nan") if x is None else float(x)
+
+
+def pm(g, k, digits=3):
+    x, e = g.get(k), g.get(k + "_error")
+    if x is None:
+        return "n/a"
+    if e is None:
+        return f"{x:.{digits}f}"
+    return f"{x:.{digits}f} ± {e:.{digits}f}"
+
+
+def power_law(S, y, err):
+    """Weighted least squares of log y = log a + b log S; returns (b, 95% half-width)."""
+    S, y, err = map(np.asarray, (S, y, err))
+    ok = np.isfinite(y) & (y > 0) & np.isfinite(err) & (err > 0)
+    S, y, err = S[ok], y[ok], err[ok]
+    if len(S) < 3:
+        return float("nan"), float("nan")
+    X = np.vstack([np.ones_like(S), np.log(S)]).T
+    w = (y / err) ** 2  # 1/σ² of log y
+    cov = np.linalg.inv(X.T @ (X * w[:, None]))
+    beta = cov @ (X.T @ (w * np.log(y)))
+    resid = np.log(y) - X @ beta
+    chi2 = float(np.sum(w * resid ** 2)) / max(len(S) - 2, 1)
+    # Scale by the reduced χ² when the points scatter more than their errors (never shrink).
+    se = math.sqrt(cov[1, 1] * max(chi2, 1.0))
+    t = {1: 12.71, 2: 4.30, 3: 3.18, 4: 2.78, 5: 2.57, 6: 2.45}.get(len(S) - 2, 2.0)
+    return float(beta[1]), t * se
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--study", required=True)
+    ap.add_argument("--lfo-model", required=True)
+    ap.add_argument("--docs", required=True)
+    a = ap.parse_args()
+    if not os.path.isdir(a.study):
+        sys.exit(f"model_study_report.py: --study {a.study}: no such folder")
+    if not os.access(a.lfo_model, os.X_OK):
+        sys.exit(f"model_study_report.py: --lfo-model {a.lfo_model}: not an executable")
+    rows = []
+    for name in sorted(os.listdir(a.study)):
+        p = os.path.join(a.study, name)
+        if os.path.isdir(p):
+            g = fit_point(a.lfo_model, p)
+            if g:
+                rows.append(g)
+    if not rows:
+        sys.exit(f"model_study_report.py: no finished ensemble under {a.study}")
+    order = {"grid": 0, "filling": 1, "variant": 2, "holdout": 3}
+    rows.sort(key=lambda g: (order[g["group"]], -v(g, "A"), v(g, "S"), g["name"]))
+    figdir = os.path.join(a.docs, "figures")
+    os.makedirs(figdir, exist_ok=True)
+    figures = [plot_omega0(rows, figdir), plot_spectrum(rows, figdir, a.study)]
+    write_report(rows, a, [f for f in figures if f])
+
+
+def plot_omega0(rows, figdir):
+    grid = [g for g in rows if g["group"] == "grid"]
+    if not grid:
+        return None
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    for A, colour in ((1.0, "C0"), (0.4, "C3")):
+        gs = sorted((g for g in grid if abs(v(g, "A") - A) < 1e-9), key=lambda g: v(g, "S"))
+        if not gs:
+            continue
+        S = np.array([v(g, "S") for g in gs])
+        for ax, scale in ((axes[0], np.ones_like(S)), (axes[1], 2 * np.pi / np.array([v(g, "omega_f") for g in gs]))):
+            ax.errorbar(S, [v(g, "omega0_fit") for g in gs] * scale, yerr=[v(g, "omega0_fit_error") for g in gs] * scale,
+                        fmt="o", color=colour, label=f"simulation, fit (A = {A:g})", capsize=3)
+            ax.plot(S, [v(g, "omega0_acf") for g in gs] * scale, "x", color=colour, label=f"simulation, ACF (A = {A:g})")
+            ax.plot(S, [v(g, "omega0_continuum") for g in gs] * scale, "--", color=colour, alpha=0.6,
+                    label=f"continuum √(gρ_g/m_s) (A = {A:g})")
+            ax.plot(S, [v(g, "omega0_thermodynamic") for g in gs] * scale, ":", color=colour,
+                    label=f"thermodynamic √(γg/h_g) (A = {A:g})")
+            ax.plot(S, [v(g, "omega0_cushion") for g in gs] * scale, "-", color=colour, alpha=0.8,
+                    label=f"cushion √(γg/h_cushion) [proposal] (A = {A:g})")
+    for ax, unit in ((axes[0], "ω₀ [rad/t_g]"), (axes[1], "ω₀ T [rad per drive period]")):
+        ax.set_xscale("log"), ax.set_yscale("log")
+        ax.set_xlabel("S = A²ω²/(g d)"), ax.set_ylabel(unit)
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0].legend(fontsize=6.5, loc="upper right")
+    runs = sum(g["runs"] for g in grid)
+    fig.suptitle(f"LFO frequency against S, 5×5 column, F = 12 ({runs} runs; errors: jackknife over seeds, 1σ)", fontsize=10)
+    fig.tight_layout()
+    path = os.path.join(figdir, "omega0_vs_S.png")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def read_spectrum(path):
+    raw, smooth, part = [], [], 0
+    with open(path) as f:
+        for line in f:
+            line = line.strip()
+            if not line:
+                part = 1
+                continue
+            if line.startswith("#") or line.startswith("omega"):
+                continue
+            w, _, p = map(float, line.split(","))
+            (raw if part == 0 else smooth).append((w, p))
+    return np.array(raw), np.array(smooth)
+
+
+def plot_spectrum(rows, figdir, study):
+    g = next((g for g in rows if g["name"] == "A1-S400"), None)
+    if g is None or not g.get("spectrum_file"):
+        return None
+    raw, smooth = read_spectrum(g["spectrum_file"])
+    fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    ax.loglog(raw[:, 0], raw[:, 1], color="0.8", lw=0.5, label="averaged PSD (DFT bins)")
+    ax.loglog(smooth[:, 0], smooth[:, 1], "k.-", ms=3, lw=0.8, label="log-binned (30/decade)")
+    if g.get("omega0_fit") is not None and g.get("fit_PL") is not None:
+        wn, gam, PL = v(g, "omega0_fit_omega_n"), v(g, "omega0_fit_damping"), v(g, "fit_PL")
+        w = np.logspace(np.log10(raw[0, 0]), np.log10(v(g, "omega_f") / 2), 400)
+        ax.loglog(w, PL * wn ** 4 / ((wn ** 2 - w ** 2) ** 2 + gam ** 2 * w ** 2), "C0", label="damped-oscillator fit")
+        lo, hi = g["fit_window"]
+        ax.axvspan(lo, hi, color="C0", alpha=0.08, label="fitted range")
+        ax.axvline(v(g, "omega0_fit"), color="C0", ls="--", lw=0.8)
+    ax.axvline(v(g, "omega0_fft"), color="k", ls=":", lw=0.8, label="argmax")
+    for k, c in (("omega0_thermodynamic", "C1"), ("omega0_continuum", "C2"), ("omega0_cushion", "C3")):
+        if g.get(k) is not None:
+            ax.axvline(v(g, k), color=c, lw=1, label=k.replace("omega0_", "model: "))
+    ax.set_xlim(raw[0, 0], v(g, "omega_f") * 0.6)
+    ax.set_xlabel("ω [rad/t_g]"), ax.set_ylabel("PSD of z_cm [d² t_g]")
+    ax.set_title(f"A = 1, S = 400: {g['runs']} runs × 5000 T averaged", fontsize=10)
+    ax.legend(fontsize=7)
+    ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    path = os.path.join(figdir, "spectrum_A1_S400.png")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def write_report(rows, a, figures):
+    L = []
+    L.append("# The paper's models against lfo's simulations\n")
+    L.append("Generated by `data/studies/model-study.sh` (runs, resumable) and "
+             "`data/studies/model_study_report.py` (this page and its figures); do not edit by hand — "
+             "docs/model.md discusses it. Every ensemble is fitted by `lfo-model fit` "
+             f"(lfo {rows[0].get('lfo_version', '')}): ω₀ three ways, errors from the jackknife over its seeds (1σ), "
+             "the two-phase inputs of physics.md §6.6, the paper's two models (§7.1, §7.2) and the cushion "
+             "variant (§7.5, a PROPOSAL found after seeing exploratory runs), γ = 1.67. ω₀ in rad/t_g.\n")
+    L.append("Columns: `fit` the peak of the damped-oscillator fit of the averaged spectrum (`omega0_fit`), "
+             "`ACF` the autocorrelation fit's frequency ω_d (`omega0_acf`; ω_d > ω_peak by ≈ 1/(8Q²)), `argmax` the "
+             "log-binned maximum (`omega0_fft`, error incl. its bin), `Q` from the spectral fit; the ratios are "
+             "model/`omega0_fit`; `γ_eff` = ω₀² h_g/g, which the thermodynamic model needs to be γ = 1.67, and "
+             "`h_offset` = h_g − γg/ω₀², the height by which ⟨z_cm⟩ overshoots the spring the model needs.\n")
+    for key, title in GROUPS:
+        gs = [g for g in rows if g["group"] == key]
+        if not gs:
+            continue
+        L.append(f"\n## {title}\n")
+        L.append("| ensemble | runs | ⟨z_cm⟩ = h_g [d] | σ(z_cm) = A₀ [d] | ω₀ fit | ω₀ ACF | ω₀ argmax | Q | continuum/fit "
+                 "| thermodynamic/fit | cushion/fit (f = 0.4 / 0.5 / 0.6) | h_cushion [d] | m_g/m_s | γ_eff | h_offset [d] |")
+        L.append("|" + "---|" * 15)
+        for g in gs:
+            w = v(g, "omega0_fit")
+            c = lambda k: v(g, k) / w
+            L.append(f"| {g['name']} | {g['runs']} | {pm(g, 'h_g', 2)} | {pm(g, 'A0', 3)} | {pm(g, 'omega0_fit', 4)} | "
+                     f"{pm(g, 'omega0_acf', 4)} | {pm(g, 'omega0_fft', 3)} | {v(g, 'Q_fit'):.2f} | "
+                     f"{pm(g, 'ratio_continuum_fit', 3)} | {pm(g, 'ratio_thermodynamic_fit', 3)} | "
+                     f"{c('omega0_cushion_f40'):.3f} / {pm(g, 'ratio_cushion_fit', 3)} / {c('omega0_cushion_f60'):.3f} | "
+                     f"{pm(g, 'h_cushion', 2)} | {pm(g, 'm_g_over_m_s', 3)} | {pm(g, 'gamma_eff', 2)} | {pm(g, 'h_offset', 2)} |")
+    # Counts for the claims.
+    L.append("\n## What the numbers say\n")
+    grid = [g for g in rows if g["group"] == "grid"]
+    allfit = [g for g in rows if g.get("omega0_fit") is not None]
+    def within(gs, key, tol):
+        ok = [g for g in gs if g.get(key) is not None and abs(v(g, key) - 1) <= tol]
+        return len(ok), len(gs)
+    hi = [g for g in allfit if v(g, "S") >= 144]
+    for key, label in (("ratio_thermodynamic_fit", "thermodynamic √(γg/h_g)"), ("ratio_continuum_fit", "continuum √(gρ_g/m_s)"),
+                       ("ratio_cushion_fit", "cushion √(γg/h_cushion) [PROPOSAL]")):
+        vals = [v(g, key) for g in allfit if g.get(key) is not None]
+        n5, n = within(hi, key, 0.05)
+        L.append(f"- {label}: model/fit between {min(vals):.3f} and {max(vals):.3f} over all {len(vals)} ensembles; "
+                 f"within ±5% of the fitted ω₀ in {n5} of {n} ensembles with S ≥ 144.")
+    for grp in ("grid", "filling", "variant", "holdout"):
+        gs = [g for g in allfit if g["group"] == grp and g.get("ratio_cushion_fit") is not None]
+        if gs:
+            n5, n = within(gs, "ratio_cushion_fit", 0.05)
+            L.append(f"  - cushion, {grp}: within ±5% in {n5} of {n}.")
+    mgms = [v(g, "m_g_over_m_s") for g in allfit]
+    ge = [v(g, "gamma_eff") for g in allfit]
+    ho = [v(g, "h_offset") for g in allfit]
+    L.append(f"- m_g/m_s = {min(mgms):.2f} … {max(mgms):.2f} (the paper's identity of its two models needs γ = 1.67); "
+             f"γ_eff = ω₀² h_g/g = {min(ge):.2f} … {max(ge):.2f}; h_offset = {min(ho):.2f} … {max(ho):.2f} d.")
+    L.append("\n### Power laws ω₀ ∝ S^b (main grid, weighted by the jackknife errors, 95% intervals)\n")
+    L.append("| A | points | b of ω₀ [rad/t_g] vs S | b of ω₀T [rad/period] vs S | b of ω₀ [rad/t_g] vs ω_f | b of A₀ vs S |")
+    L.append("|---|---|---|---|---|---|")
+    for A in sorted({v(g, "A") for g in grid}, reverse=True):
+        gs = sorted((g for g in grid if v(g, "A") == A and g.get("omega0_fit") is not None), key=lambda g: v(g, "S"))
+        S = [v(g, "S") for g in gs]
+        w = [v(g, "omega0_fit") for g in gs]
+        e = [v(g, "omega0_fit_error") for g in gs]
+        per = [2 * math.pi * v(g, "omega0_fit") / v(g, "omega_f") for g in gs]
+        per_e = [2 * math.pi * v(g, "omega0_fit_error") / v(g, "omega_f") for g in gs]
+        wf = [v(g, "omega_f") for g in gs]
+        b1, c1 = power_law(S, w, e)
+        b2, c2 = power_law(S, per, per_e)
+        b3, c3 = power_law(wf, w, e)
+        b4, c4 = power_law(S, [v(g, "A0") for g in gs], [v(g, "A0_error") for g in gs])
+        L.append(f"| {A:g} | {len(gs)} | {b1:.3f} ± {c1:.3f} | {b2:.3f} ± {c2:.3f} | {b3:.3f} ± {c3:.3f} | {b4:.3f} ± {c4:.3f} |")
+    L.append("\nAt fixed A, ω_f = √S/A, so the exponent against ω_f is twice that against S, and ω₀T = 2πω₀/ω_f "
+             "adds −1/2 to the exponent against S. The paper's \"faster than inverse linear, ~S^(−3/2)\" is "
+             "compared with these in docs/model.md.\n")
+    L.append("\n## Figures\n")
+    for f in figures:
+        L.append(f"![{os.path.basename(f)}](figures/{os.path.basename(f)})\n")
+    L.append("\n## Regenerate\n")
+    L.append("```sh\ndata/studies/model-study.sh --out runs/model-study --jobs 2   # runs (resumable), then this report\n"
+             "/usr/bin/python3 data/studies/model_study_report.py --study runs/model-study "
+             "--lfo-model build/tools/lfo-model --docs docs   # the report alone\n```\n")
+    L.append(f"Ensembles: {len(rows)}; runs: {sum(g['runs'] for g in rows)}.\n")
+    path = os.path.join(a.docs, "models-vs-simulation.md")
+    fd, tmp = tempfile.mkstemp(dir=a.docs, prefix=".models-vs-simulation.", suffix=".tmp")
+    with os.fdopen(fd, "w") as f:
+        f.write("\n".join(L))
+    os.replace(tmp, path)
+    print(f"model_study_report.py: wrote {path} ({len(rows)} ensembles) and {len(figures)} figure(s)")
+
+
+if __name__ == "__main__":
+    main()
