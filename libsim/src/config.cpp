@@ -48,6 +48,9 @@ constexpr std::array<std::array<std::string_view, 3>, 4> kExclusive = {{
     {"run.transient_periods", "run.transient", ""},
 }};
 
+/// At most 80 characters of a user's text in an error line.
+std::string clip(const std::string& s) { return s.size() <= 80 ? s : s.substr(0, 77) + "..."; }
+
 std::size_t edit_distance(std::string_view a, std::string_view b) {
   std::vector<std::size_t> row(b.size() + 1);
   for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
@@ -121,8 +124,9 @@ class Reader {
   }
   bool has(std::string_view full) const { return node(full) != nullptr; }
 
+  /// A value as the error line shows it: cut at 80 characters (a bad value may be megabytes).
   static std::string show(const toml::node& n) {
-    if (auto s = n.as_string()) return '"' + s->get() + '"';
+    if (auto s = n.as_string()) return '"' + clip(s->get()) + '"';
     if (auto f = n.as_floating_point()) return format_number(f->get(), false);
     if (auto i = n.as_integer()) return std::to_string(i->get());
     if (auto b = n.as_boolean()) return b->get() ? "true" : "false";
@@ -170,7 +174,9 @@ class Reader {
   std::int64_t integer(std::string_view full, std::int64_t def, std::int64_t lo, std::int64_t hi) const {
     const toml::node* n = node(full);
     if (!n) return def;
-    if (!n->is_integer()) fail(std::string(full) + " must be an integer, got " + show(*n));
+    if (!n->is_integer())
+      fail(std::string(full) + " must be an integer, got " +
+           (n->is_floating_point() ? "the decimal number " + show(*n) + " (write it without a decimal point)" : show(*n)));
     const std::int64_t x = n->value<std::int64_t>().value();
     if (x < lo || x > hi)
       fail(std::string(full) + " = " + show(*n) + " is out of range: allowed " + std::to_string(lo) + " ≤ " +
@@ -204,8 +210,8 @@ class Reader {
     std::string s;
     if (has_lo && has_hi)
       return (lo_open ? "(" : "[") + format_number(lo, false) + ", " + format_number(hi, false) + (hi_open ? ")" : "]");
-    if (has_lo) return std::string(lo_open ? "> " : "≥ ") + format_number(lo, false);
-    if (has_hi) return std::string(hi_open ? "< " : "≤ ") + format_number(hi, false);
+    if (has_lo) return std::string(lo_open ? "> " : "≥ ") + format_number(lo, false) + (hi_open ? ", finite" : "");
+    if (has_hi) return std::string(hi_open ? "< " : "≤ ") + format_number(hi, false) + (lo_open ? ", finite" : "");
     return "any number";
   }
 
@@ -239,19 +245,22 @@ CollisionParams read_collision(const Reader& r, const std::string& sec, const Co
 
 /// Parses "section.key=value" and stores it in the table.
 void apply_override(toml::table& root, const std::string& ov, const std::string& source) {
+  // One key, one value: a newline would end the value early or smuggle in another section.
+  if (ov.find_first_of("\n\r") != std::string::npos)
+    throw ConfigError(source + ": --set '" + clip(ov.substr(0, ov.find_first_of("\n\r"))) + "...' contains a line break: allowed one line");
   const auto eq = ov.find('=');
   if (eq == std::string::npos || eq == 0)
-    throw ConfigError(source + ": --set '" + ov + "' must have the form section.key=value");
+    throw ConfigError(source + ": --set '" + clip(ov) + "' must have the form section.key=value");
   std::string key = ov.substr(0, eq);
   const std::string text = ov.substr(eq + 1);
   key.erase(0, key.find_first_not_of(" \t"));
   key.erase(key.find_last_not_of(" \t") + 1);
   const auto dot = key.find('.');
   if (dot == std::string::npos || dot == 0 || dot + 1 == key.size())
-    throw ConfigError(source + ": --set key '" + key + "' must have the form section.key (e.g. drive.strength)");
+    throw ConfigError(source + ": --set key '" + clip(key) + "' must have the form section.key (e.g. drive.strength)");
   if (!known_key(key)) {
     std::vector<std::string> all(keys().begin(), keys().end());
-    throw ConfigError(source + ": unknown key '" + key + "' in --set (did you mean '" + nearest(key, all) + "'?)");
+    throw ConfigError(source + ": unknown key '" + clip(key) + "' in --set (did you mean '" + nearest(key, all) + "'?)");
   }
   const std::string sec = key.substr(0, dot), name = key.substr(dot + 1);
   if (!root.contains(sec)) root.insert(sec, toml::table{});
@@ -318,10 +327,10 @@ Params parse_config(std::string_view toml_text, std::span<const std::string> ove
   p.box.x = r.choice("box.x", SideBoundary::wall, kSide);
   p.box.y = r.choice("box.y", SideBoundary::wall, kSide);
   p.box.z = r.choice("box.z", ZBoundary::open, kZ);
-  p.box.lx = r.number("box.lx", 0.0, 1.0, kInf, false, false, true, "box width in diameters, ≥ 1");
-  p.box.ly = r.number("box.ly", 0.0, 1.0, kInf, false, false, true, "box depth in diameters, ≥ 1");
+  p.box.lx = r.number("box.lx", 0.0, 1.0, kInf, false, true, true, "box width in diameters, ≥ 1");
+  p.box.ly = r.number("box.ly", 0.0, 1.0, kInf, false, true, true, "box depth in diameters, ≥ 1");
   if (p.box.z == ZBoundary::periodic)
-    p.box.lz = r.number("box.lz", 0.0, 3.0, kInf, false, false, true, "periodic box height in diameters, ≥ 3");
+    p.box.lz = r.number("box.lz", 0.0, 3.0, kInf, false, true, true, "periodic box height in diameters, ≥ 3");
   else if (r.has("box.lz"))
     r.fail("box.lz is only allowed with box.z = \"periodic\" (the open box is infinitely tall)");
 
@@ -379,7 +388,8 @@ Params parse_config(std::string_view toml_text, std::span<const std::string> ove
   const bool by_time = r.has("run.duration") || r.has("run.transient");
   if (by_periods && by_time)
     r.fail("give the run length either in periods (run.periods, run.transient_periods) or in t_g "
-           "(run.duration, run.transient), not both");
+           "(run.duration, run.transient), not both (an override switching the style needs its pair, e.g. --set "
+           "run.duration=... --set run.transient=...: a transient in periods does not carry over to t_g)");
   if (by_periods && p.drive.shape == DriveShape::none)
     r.fail("run.periods needs a drive; with drive.shape = \"none\" give run.duration in t_g");
   if (!by_periods && !by_time) {
@@ -401,10 +411,12 @@ Params parse_config(std::string_view toml_text, std::span<const std::string> ove
   p.run.checkpoint_interval = r.number("run.checkpoint_interval", 100.0, 0.0, kInf, false, true);
 
   // [output]
-  p.output.profile_bin = r.number("output.profile_bin", 0.25, 0.0, kInf, true, true);
+  // Bins far below a diameter resolve nothing and their number grows without bound with the
+  // column's height (1e-308 would exhaust memory): at least 1e-3 d.
+  p.output.profile_bin = r.number("output.profile_bin", 0.25, 1e-3, 1e3);
   p.output.snapshot_interval = r.number("output.snapshot_interval", 0.0, 0.0, kInf, false, true);
   p.output.fields = r.boolean("output.fields", true);
-  p.output.field_bin = r.number("output.field_bin", 1.0, 0.0, kInf, true, true);
+  p.output.field_bin = r.number("output.field_bin", 1.0, 1e-2, 1e3);
   p.output.field_window = r.number("output.field_window", 0.0, 0.0, kInf, false, true);
   p.output.g_free = r.numbers("output.g_free", {1.0, 0.75, 1.5}, 0.0, kInf, true, 1, 8);
 
@@ -426,9 +438,15 @@ Params parse_config(std::string_view toml_text, std::span<const std::string> ove
 Params load_config(const std::filesystem::path& path, std::span<const std::string> overrides) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError(path.string() + ": cannot open config file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_config(ss.str(), overrides, path.string());
+  // A config is a page of text: read at most 1 MiB (so that /dev/zero or a wrong path to a
+  // data file fails at once instead of reading forever).
+  constexpr std::size_t kMaxConfig = 1 << 20;
+  std::string text(kMaxConfig + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > kMaxConfig)
+    throw ConfigError(path.string() + ": larger than 1 MiB: not a config file (allowed at most 1 MiB)");
+  return parse_config(text, overrides, path.string());
 }
 
 std::string_view default_config_text() { return kDefaultConfigText; }
@@ -574,6 +592,7 @@ nlohmann::json derived_json(const Params& p) {
   j["snapshot_interval"] = d.snapshot_interval;
   j["field_window"] = d.field_window;
   j["samples"] = d.samples;
+  j["memory_bytes"] = d.memory_bytes;
   return j;
 }
 

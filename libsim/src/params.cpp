@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 #include <limits>
 #include <numbers>
+#include <unistd.h>
 
 #include "lfo/sim/config.hpp"
 #include "lfo/sim/drive.hpp"
@@ -12,8 +15,27 @@
 namespace lfo::sim {
 namespace {
 
+/// Bytes in GiB, three significant digits.
+std::string gib(double bytes) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", bytes / 1073741824.0);
+  return b;
+}
+
+/// The machine's physical memory [bytes]; 0 when unknown (then nothing is refused for it).
+double physical_memory_bytes() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES), size = ::sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && size > 0 ? static_cast<double>(pages) * static_cast<double>(size) : 0.0;
+}
+
 [[noreturn]] void fail(const std::string& msg) { throw ConfigError(msg); }
-std::string num(double x) { return format_number(x, false); }
+/// Seven significant digits: an error line stays one short line whatever the value (a full
+/// round-trip print of 1e308 or of a ratio is noise there).
+std::string num(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.7g", x);
+  return b;
+}
 
 /// Angular frequency from whichever of ω, S, Γ was given (physics.md §1.1):
 /// S = A²ω²/(g d), Γ = Aω²/g  ⇒  ω = sqrt(S g d)/A = sqrt(Γ g/A).
@@ -59,6 +81,8 @@ void resolve(Params& p) {
   const double base = p.box.lx * p.box.ly;
   if (p.particles.n_from_filling) {
     const double n = std::round(p.particles.filling * base);
+    if (!(n <= static_cast<double>(std::int64_t{1} << 40)))
+      fail("particles.filling = " + num(p.particles.filling) + " gives N = " + num(n) + " particles: allowed N ≤ 2^40");
     if (n < 1.0)
       fail("particles.filling = " + num(p.particles.filling) + " gives no particle in a " + num(p.box.lx) + " × " +
            num(p.box.ly) + " box: allowed ≥ " + num(0.5 / base));
@@ -70,7 +94,14 @@ void resolve(Params& p) {
   // Drive (physics.md §1.1, §2.1).
   if (p.drive.shape != DriveShape::none) {
     d.omega = omega_from(p.drive, g);
-    if (!std::isfinite(d.omega) || !(d.omega > 0)) fail("drive frequency gives ω = " + num(d.omega) + ": allowed ω > 0");
+    const char* fkey = p.drive.frequency_key == FrequencyKey::omega ? "drive.omega"
+                       : p.drive.frequency_key == FrequencyKey::strength ? "drive.strength" : "drive.gamma";
+    if (!std::isfinite(d.omega) || !(d.omega > 0))
+      fail(std::string(fkey) + " gives ω = " + num(d.omega) + ": allowed a finite ω > 0");
+    const double S = p.drive.amplitude * p.drive.amplitude * d.omega * d.omega;
+    if (!std::isfinite(S) || !std::isfinite(2.0 * std::numbers::pi / d.omega) || !(2.0 * std::numbers::pi / d.omega > 0))
+      fail(std::string(fkey) + " and drive.amplitude give S = A²ω² = " + num(S) + ", T = 2π/ω = " + num(2.0 * std::numbers::pi / d.omega) +
+           ": allowed finite, non-zero values");
     const Drive drive(p.drive.shape, p.drive.amplitude, d.omega);
     const double A = p.drive.amplitude;
     d.frequency = d.omega / (2.0 * std::numbers::pi);
@@ -125,10 +156,41 @@ void resolve(Params& p) {
          num(p.run.duration) + ")");
   // Samples at t_k = transient + k Δt, t_k < t_end; a window that is a whole number of intervals
   // (20000 T / 0.05 T) gives exactly that number.
-  d.samples = static_cast<std::int64_t>(std::floor(p.run.duration / p.run.sample_interval * (1.0 + 1e-12)));
-  if (d.samples > (std::int64_t{1} << 34))
-    fail("run.sample_interval = " + num(p.run.sample_interval) + " gives " + std::to_string(d.samples) +
-         " samples: allowed at most 2^34");
+  // Counted in double first: a cast of a count beyond int64 is undefined behaviour.
+  const char* window_key = p.run.unit == RunUnit::periods ? "run.periods" : "run.duration";
+  if (!std::isfinite(d.t_end))
+    fail(std::string(p.run.unit == RunUnit::periods ? "run.transient_periods + run.periods" : "run.transient + run.duration") +
+         " = " + num(p.run.transient + p.run.duration) + " gives an infinite end time: allowed a finite run");
+  // Times are doubles from t = 0: at t the resolution is t·2⁻⁵², and the TC model compares
+  // intervals with t_c (physics.md §5). Runs whose end leaves less than 1% of t_c resolved are
+  // refused (for t_c = 1e-6: t_end ≤ 4.5e7 t_g, 1.4e7 periods at S = 400).
+  double tc = 0;
+  for (double c : {p.collision.t_c, p.wall_collision.t_c})
+    if (c > 0) tc = tc > 0 ? std::min(tc, c) : c;
+  const double resolution = std::ldexp(d.t_end, -52);
+  if (tc > 0 && resolution > 0.01 * tc)
+    fail(std::string(p.run.unit == RunUnit::periods ? "run.transient_periods + run.periods" : "run.transient + run.duration") +
+         " ends at t = " + num(d.t_end) + " t_g, where double precision resolves only " + num(resolution) +
+         " t_g: allowed t_end ≤ " + num(0.01 * tc * std::ldexp(1.0, 52)) + " t_g (1% of collision.tc resolved)");
+  const double samples = std::floor(p.run.duration / p.run.sample_interval * (1.0 + 1e-12));
+  if (!(samples <= static_cast<double>(std::int64_t{1} << 34)))
+    fail(std::string(window_key) + " / run.sample_interval = " + num(p.run.duration) + " / " + num(p.run.sample_interval) +
+         " gives " + num(samples) + " samples: allowed at most 2^34");
+  d.samples = static_cast<std::int64_t>(samples);
+  // Memory (check and run refuse what this machine cannot hold): the engine's ≈ 340 B per particle
+  // (docs/performance.md) rounded up to 512 for lists and calendar, and the recorded series —
+  // z_cm, wall_z, time, n_below and one n_solid per g_free, 8 B each per sample — held three times
+  // while a checkpoint or run.h5 is built.
+  const double per_sample = 8.0 * (4.0 + static_cast<double>(p.output.g_free.size()));
+  d.memory_bytes = 512.0 * static_cast<double>(d.n) + 3.0 * per_sample * samples;
+  const double ram = physical_memory_bytes();
+  if (ram > 0 && d.memory_bytes > 0.8 * ram) {
+    const bool particles = 512.0 * static_cast<double>(d.n) > 3.0 * per_sample * samples;
+    fail(std::string(particles ? (p.particles.n_from_filling ? "particles.filling" : "particles.n")
+                               : std::string(window_key) + " / run.sample_interval") +
+         ": the run needs ≈ " + gib(d.memory_bytes) + " GiB (N = " + std::to_string(d.n) + ", " + num(samples) +
+         " samples): allowed at most 80% of this machine's " + gib(ram) + " GiB");
+  }
 }
 
 std::string_view to_string(SideBoundary b) { return b == SideBoundary::wall ? "wall" : "periodic"; }

@@ -615,7 +615,8 @@ void Simulation::step() {
   if (t == zeno_time_) {
     if (++zeno_count_ > kZenoLimit)
       throw std::runtime_error("more than " + std::to_string(kZenoLimit) + " events at t = " + std::to_string(t) +
-                               ": a Zeno loop (is engine.resting_guard off?)");
+                               (params_.engine.resting_guard ? ": a Zeno loop that the resting-contact guard (on) does not catch: a bed at rest? (report it)"
+                                                             : ": a Zeno loop (engine.resting_guard is off: turn it on)"));
   } else {
     zeno_time_ = t, zeno_count_ = 0;
   }

@@ -42,6 +42,14 @@ expect_exit(bad_seeds 2 "--seeds 'x-3'" run --out ${WORK}/s --seeds x-3)
 expect_exit(seed_and_seeds 2 "give --seed or --seeds" run --out ${WORK}/s --seed 1 --seeds 1-2)
 expect_exit(bad_jobs 2 "lfo-sim: error:" run --out ${WORK}/s --seeds 1-2 --jobs 0)
 expect_exit(resume_not_run 2 "is not a run folder" resume ${WORK})
+# Issue #12.6: seeds beyond int64 are refused, not clamped (empty names: tests/cli/empty_names.sh,
+# since CMake drops empty arguments).
+expect_exit(huge_seed 2 "--seed 99999999999999999999: allowed an integer from 0 to 9223372036854775807"
+            run --out ${WORK}/s --seed 99999999999999999999)
+expect_exit(negative_seed 2 "--seed -1" run --out ${WORK}/s --seed -1)
+if(EXISTS ${WORK}/s)
+  message(FATAL_ERROR "a refused run left the folder ${WORK}/s")
+endif()
 expect_exit(resume_finished 2 "has finished" resume ${WORK}/r)
 # An ensemble: one folder per seed, in parallel; seed 2 of the ensemble equals a lone --seed 2 run.
 file(REMOVE_RECURSE ${WORK}/e ${WORK}/one)

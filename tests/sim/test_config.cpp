@@ -212,6 +212,51 @@ TEST(ConfigErrors, OutOfRangeNamesKeyValueAndRange) {
   }
 }
 
+TEST(ConfigErrors, InputsThatOverflowOrExhaustMemoryAreRefusedNamingTheKey) {
+  // Issue #12.6: each of these passed `check` and failed (or was undefined behaviour) at run time.
+  // The needle names the key; every message is one line of at most ~300 characters (no 309-digit
+  // numbers).
+  struct Case { std::string set, needle; };
+  for (const Case& c : std::vector<Case>{
+           {"run.periods=1e20", "run.periods ends at t = "},                  // beyond the time resolution
+           {"run.sample_interval=1e-12", "run.periods / run.sample_interval = 10 / 1e-12 gives 1e+13 samples"},
+           {"run.sample_interval=5e-324", "gives inf samples"},
+           {"particles.filling=1e12", "particles.filling = 1e+12 gives N ="},  // N = 2.5e13
+           {"particles.n=1000000000", "particles.n: the run needs"},          // ≈ 477 GiB: no machine of this project
+           {"output.profile_bin=1e-308", "output.profile_bin = 1e-308 is out of range: allowed [0.001, 1000]"},
+           {"output.field_bin=1e-9", "output.field_bin = 1e-09 is out of range"},
+           {"drive.omega=1e308", "drive.omega and drive.amplitude give S = A²ω² = inf"},
+           {"run.transient_periods=1e308", "allowed t_end ≤ 4.5036e+07 t_g"},  // t_c = 1e-6 must stay resolved
+           {"drive.strength=1e-308", "run.transient_periods + run.periods ends at"},
+           {"box.lx=inf", "box.lx = inf is out of range: allowed ≥ 1, finite"},
+       }) {
+    const std::string e = error_of(kMinimal, {c.set});
+    EXPECT_TRUE(contains(e, c.needle)) << c.set << " → " << e;
+    EXPECT_FALSE(contains(e, "\n")) << "one line: " << e;
+    EXPECT_LT(e.size(), 400u) << e;
+  }
+}
+
+TEST(ConfigErrors, MessagesStayShortAndSayWhatToDo) {
+  // Issue #12.9: a float where an integer belongs says how to write it; a --set with a line break
+  // is refused (it would end the value early or smuggle in a section); a huge value is cut at
+  // 80 characters in the line; a config of more than 1 MiB is refused before it is parsed.
+  EXPECT_TRUE(contains(error_of(kMinimal, {"particles.n=50.0"}), "write it without a decimal point"));
+  EXPECT_TRUE(contains(error_of(kMinimal, {"drive.amplitude=1\n[box]"}), "contains a line break"));
+  const std::string huge = error_of(kMinimal, {"init.kind=\"" + std::string(100000, 'a') + "\""});
+  EXPECT_TRUE(contains(huge, "init.kind")) << huge.substr(0, 200);
+  EXPECT_LT(huge.size(), 400u);
+  const std::string unknown = error_of(kMinimal, {"drive." + std::string(100000, 'b') + "=1"});
+  EXPECT_TRUE(contains(unknown, "unknown key")) << unknown.substr(0, 200);
+  EXPECT_LT(unknown.size(), 400u);
+  try {
+    lfo::sim::load_config("/dev/zero");
+    FAIL() << "/dev/zero was read as a config";
+  } catch (const ConfigError& e) {
+    EXPECT_TRUE(contains(e.what(), "larger than 1 MiB")) << e.what();
+  }
+}
+
 TEST(ConfigErrors, WrongTypesAndChoices) {
   EXPECT_TRUE(contains(error_of(kMinimal, {"drive.amplitude=\"big\""}), "drive.amplitude must be a number, got \"big\""));
   EXPECT_TRUE(contains(error_of(kMinimal, {"particles.n=3.5"}), "particles.n must be an integer"));

@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -74,6 +75,7 @@ void print_derived(const Params& p) {
   }
   std::cout << "#   run: transient " << fmt(d.transient) << " t_g, window " << fmt(d.duration) << " t_g (end at "
             << fmt(d.t_end) << " t_g), " << d.samples << " samples every " << fmt(d.sample_interval) << " t_g\n";
+  std::cout << "#   memory: about " << fmt(d.memory_bytes / (1 << 20)) << " MiB (engine and recorded series)\n";
 }
 
 int cmd_check(const std::string& config, const std::vector<std::string>& sets, bool json) {
@@ -209,6 +211,9 @@ void run_job(Job& job) {
   } catch (const lfo::sim::io::CheckpointError& e) {
     job.error = e.what();
     job.status = kExitBadInput;
+  } catch (const std::bad_alloc&) {
+    job.error = "out of memory (lfo-sim check estimates a run's memory; a checkpoint, if any, stands)";
+    job.status = kExitRuntime;
   } catch (const std::exception& e) {
     job.error = std::string("runtime error: ") + e.what();
     job.status = kExitRuntime;
@@ -310,31 +315,44 @@ std::vector<std::int64_t> parse_seeds(const std::string& spec) {
 struct RunOptions {
   std::string config, out, seeds;
   std::vector<std::string> sets;
-  std::int64_t seed = -1;
+  std::string seed;  ///< --seed as given (validated here: CLI11 would clamp beyond int64)
+  bool config_given = false, out_given = false, seeds_given = false;
   int jobs = 1;
   bool force = false, quiet = false, json = false;
 };
 
 int cmd_run(const RunOptions& o) {
   std::vector<std::int64_t> seeds;
-  if (!o.seeds.empty()) {
-    if (o.seed >= 0) throw BadInput("give --seed or --seeds, not both");
+  // An empty name given on purpose is an error, never a silent fall-back to the default.
+  if (o.config_given && o.config.empty()) throw BadInput("the config file name is empty (omit it for the built-in column)");
+  if (o.out_given && o.out.empty()) throw BadInput("--out '': the folder name is empty");
+  if (o.seeds_given && o.seeds.empty()) throw BadInput("--seeds '': no seed given (e.g. --seeds 1-10)");
+  std::int64_t seed = -1;
+  if (!o.seed.empty()) {
+    long long v = -1;
+    const auto [end, ec] = std::from_chars(o.seed.data(), o.seed.data() + o.seed.size(), v);
+    if (ec != std::errc() || end != o.seed.data() + o.seed.size() || v < 0)
+      throw BadInput("--seed " + o.seed.substr(0, 40) + ": allowed an integer from 0 to 9223372036854775807");
+    seed = v;
+  }
+  if (o.seeds_given) {
+    if (seed >= 0) throw BadInput("give --seed or --seeds, not both");
     seeds = parse_seeds(o.seeds);
   }
   std::vector<std::string> sets = o.sets;
-  if (o.seed >= 0) sets.push_back("init.seed=" + std::to_string(o.seed));
+  if (seed >= 0) sets.push_back("init.seed=" + std::to_string(seed));
   const Params base = load(o.config, sets);  // bad input fails here, before any folder exists
   std::string out = o.out;
   if (out.empty()) out = (o.config.empty() ? std::string("column") : fs::path(o.config).stem().string()) + "-run";
   const fs::path root(out);
 
   std::vector<std::unique_ptr<Job>> jobs;
-  auto add_job = [&](const fs::path& dir, std::int64_t seed) {
+  auto add_job = [&](const fs::path& dir, std::int64_t member_seed) {
     auto job = std::make_unique<Job>();
     job->params = base;
-    if (seed >= 0) {
+    if (member_seed >= 0) {
       std::vector<std::string> s = sets;
-      s.push_back("init.seed=" + std::to_string(seed));
+      s.push_back("init.seed=" + std::to_string(member_seed));
       job->params = load(o.config, s);
     }
     job->dir = dir;
@@ -436,7 +454,7 @@ int main(int argc, char** argv) {
   run->add_option("config", ro.config, "TOML config file (default: the built-in column)");
   run->add_option("--out", ro.out, "Run folder (default: CONFIGNAME-run)");
   run->add_option("--set", ro.sets, "Override a key: --set section.key=value (repeatable)")->take_all()->allow_extra_args(false);
-  run->add_option("--seed", ro.seed, "Random seed (overrides init.seed)")->check(CLI::NonNegativeNumber);
+  run->add_option("--seed", ro.seed, "Random seed (overrides init.seed), 0 … 2^63−1");
   run->add_option("--seeds", ro.seeds, "An ensemble: seeds A-B or A,B,C, one run each in OUT/seed-NNNN/");
   run->add_option("--jobs", ro.jobs, "Runs in parallel (with --seeds)")->check(CLI::Range(1, 1024));
   run->add_flag("--force", ro.force, "Overwrite an existing run folder");
@@ -453,6 +471,11 @@ int main(int argc, char** argv) {
   resume->add_flag("--json", rjson, "Print the summary as JSON");
 
   if (const auto stop = lfo::tools::parse_command_line(app, argc, argv, "lfo-sim")) return *stop;
+  ro.config_given = run->count("config") > 0, ro.out_given = run->count("--out") > 0, ro.seeds_given = run->count("--seeds") > 0;
+  if (check->parsed() && check->count("config") > 0 && config.empty()) {
+    std::cerr << "lfo-sim: error: the config file name is empty (omit it for the built-in column)\n";
+    return kExitBadInput;
+  }
 
   try {
     if (check->parsed()) return cmd_check(config, sets, json);

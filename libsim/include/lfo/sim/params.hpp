@@ -156,6 +156,7 @@ struct Derived {
   double snapshot_interval = 0.0;    ///< [t_g]
   double field_window = 0.0;         ///< [t_g]; 0: the whole measured window
   std::int64_t samples = 0;   ///< samples in the measured window
+  double memory_bytes = 0;    ///< estimated memory of the run (engine + recorded series) [bytes]
 
   bool operator==(const Derived&) const = default;
 };
