@@ -14,6 +14,10 @@ expect_exit(2 "missing --m-s" ${MODEL} predict --rho-g 0.3 --h-g 10)
 expect_exit(2 "lfo-model: error:" ${MODEL} predict --rho-g -0.3 --m-s 6 --h-g 10)
 expect_exit(2 "lfo-model: error:" ${MODEL} predict --rho-g 0 --m-s 6 --h-g 10)
 expect_exit(2 "give both --strength and --amplitude" ${MODEL} predict --rho-g 0.3 --m-s 6 --h-g 10 --strength 400)
+# Issue #12.8: NaN and infinite arguments are refused as such (NaN used to read as "missing"), and
+# the message is short (CLI11's range check printed DBL_MAX with 309 digits).
+expect_exit(2 "--rho-g: allowed a finite number > 0, got 'nan'" ${MODEL} predict --rho-g nan --m-s 6 --h-g 10)
+expect_exit(2 "--h-g: allowed a finite number > 0, got 'inf'" ${MODEL} predict --rho-g 0.3 --m-s 6 --h-g inf)
 # predict: ω₀ = sqrt(0.4/6.4) = 0.25 exactly; sqrt(1.67/16.7) = sqrt(0.1).
 expect_exit(0 "omega0_continuum = 0.25 rad/t_g" ${MODEL} predict --rho-g 0.4 --m-s 6.4 --h-g 16.7)
 # A short three-seed ensemble of the column, fitted as one group.

@@ -3,10 +3,27 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdlib>
 #include <iostream>
 #include <optional>
+#include <string>
 
 namespace lfo::tools {
+
+/// A number that must be finite and > 0 (CLI11's PositiveNumber lets NaN through the tools'
+/// "not given" sentinel and prints DBL_MAX with 309 digits in its range message).
+inline CLI::Validator finite_positive() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        char* end = nullptr;
+        const double x = std::strtod(s.c_str(), &end);
+        if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(x) || !(x > 0))
+          return "allowed a finite number > 0, got '" + s.substr(0, 40) + "'";
+        return {};
+      },
+      "FINITE > 0");
+}
 
 /// Parses argv; returns the exit status when the program should stop now, nothing to go on.
 inline std::optional<int> parse_command_line(CLI::App& app, int argc, char** argv, const char* tool) {

@@ -275,7 +275,7 @@ int main(int argc, char** argv) {
   auto* fit = app.add_subcommand("fit", "Group runs into ensembles: omega0 (fit, autocorrelation, argmax) with errors beside every model");
   fit->add_option("runs", dirs, "Run folders (lfo-sim run --out ...)")->required();
   fit->add_option("--gamma", fo.ensemble.gamma, "Adiabatic index of the thermodynamic and cushion models (paper: 1.67)")
-      ->check(CLI::PositiveNumber);
+      ->check(lfo::tools::finite_positive());
   fit->add_option("--resample", fo.resampling, "Errors by resampling the runs: jackknife (default) or bootstrap")
       ->check(CLI::IsMember({"jackknife", "bootstrap"}));
   fit->add_option("--bootstrap-samples", fo.ensemble.bootstrap_samples, "Bootstrap resamples (default 200)")->check(CLI::Range(20, 100000));
@@ -292,17 +292,17 @@ int main(int argc, char** argv) {
 
   PredictOptions po;
   auto* pred = app.add_subcommand("predict", "omega0 of both models (and of the forced-oscillator ODE) from given inputs");
-  pred->add_option("--rho-g", po.rho_g, "Gas density rho_g [particles/d^3]")->check(CLI::PositiveNumber);
-  pred->add_option("--m-s", po.m_s, "Solid mass m_s [particles/d^2]")->check(CLI::PositiveNumber);
-  pred->add_option("--h-g", po.h_g, "Gas height h_g = <z_cm> [d]")->check(CLI::PositiveNumber);
-  pred->add_option("--m-g", po.m_g, "Gas mass m_g [particles/d^2] (default rho_g h_g)")->check(CLI::PositiveNumber);
-  pred->add_option("--strength", po.S, "Shaking strength S (with --amplitude: the ODE's omega0)")->check(CLI::PositiveNumber);
-  pred->add_option("--amplitude", po.A, "Drive amplitude A [d]")->check(CLI::PositiveNumber);
-  pred->add_option("--gamma", po.gamma, "Adiabatic index (paper: 1.67)")->check(CLI::PositiveNumber);
+  pred->add_option("--rho-g", po.rho_g, "Gas density rho_g [particles/d^3]")->check(lfo::tools::finite_positive());
+  pred->add_option("--m-s", po.m_s, "Solid mass m_s [particles/d^2]")->check(lfo::tools::finite_positive());
+  pred->add_option("--h-g", po.h_g, "Gas height h_g = <z_cm> [d]")->check(lfo::tools::finite_positive());
+  pred->add_option("--m-g", po.m_g, "Gas mass m_g [particles/d^2] (default rho_g h_g)")->check(lfo::tools::finite_positive());
+  pred->add_option("--strength", po.S, "Shaking strength S (with --amplitude: the ODE's omega0)")->check(lfo::tools::finite_positive());
+  pred->add_option("--amplitude", po.A, "Drive amplitude A [d]")->check(lfo::tools::finite_positive());
+  pred->add_option("--gamma", po.gamma, "Adiabatic index (paper: 1.67)")->check(lfo::tools::finite_positive());
   pred->add_option("--h-cushion", po.h_cushion, "Cushion height h_cushion [d] (physics.md §7.5 [PROPOSAL]): omega0_cushion")
-      ->check(CLI::PositiveNumber);
+      ->check(lfo::tools::finite_positive());
   pred->add_option("--omega0", po.omega0, "A measured omega0 [rad/t_g]: the diagnostics gamma_eff, h_offset and the ratios")
-      ->check(CLI::PositiveNumber);
+      ->check(lfo::tools::finite_positive());
   pred->add_option("--run", po.run, "Take every input from a run folder, and its fitted omega0 (explicit inputs override)");
   pred->add_flag("--json", po.json, "Print JSON");
 
