@@ -358,11 +358,81 @@ void Simulation::restore_state(io::BlobReader& r) {
   std::vector<double> times;
   r.get(times);
   const std::size_t slots = k_.size() + kGlobalSlots;
-  if (times.size() < slots || k_.size() != n || ncoll_.size() != n || t_last_.size() != n || head_.size() != static_cast<std::size_t>(nx_) * ny_ * nz_)
-    throw std::runtime_error("checkpoint state is inconsistent");
+  validate_restored(times);
   times.resize(slots);
   calendar_.reset(static_cast<std::uint32_t>(slots));
   calendar_.assign(times);
+}
+
+/// Every size, index, count and number of a restored state is checked against the config before
+/// the engine touches it: a forged checkpoint with a valid checksum is refused, never followed
+/// out of bounds or run on garbage (issue #12.7).
+void Simulation::validate_restored(const std::vector<double>& times) const {
+  const std::size_t n = k_.size();
+  auto bad = [](const std::string& what) { throw std::runtime_error("checkpoint state is inconsistent: " + what); };
+  for (std::size_t m : {ncoll_.size(), t_last_.size(), w_.size(), book_.size(), id_.size(), slot_of_.size(), next_.size(),
+                        prev_.size(), cx_.size(), cy_.size(), cz_.size()})
+    if (m != n) bad("an array of " + std::to_string(m) + " entries for " + std::to_string(n) + " particles");
+  // The calendar stores its leaves padded to a power of two.
+  if (times.size() < n + kGlobalSlots || times.size() > 2 * (n + kGlobalSlots) + 64)
+    bad("the calendar holds " + std::to_string(times.size()) + " slots");
+  if (!(std::isfinite(now_) && now_ >= 0) || segment_ < 0 || sample_k_ < 0 || sample_k_ > params_.derived.samples + 1)
+    bad("clock, segment or sample counter out of range");
+  if (nz_ < 1 || nz_ > (1 << 24) || head_.size() != static_cast<std::size_t>(nx_) * ny_ * nz_) bad("the cell grid");
+  if (lists_ ? (cap_ < 4 || cap_ % 4 != 0 || cap_ > n + 64 || R_.size() != n || list_.size() != n * cap_)
+             : (!R_.empty() || !list_.empty()))
+    bad("the neighbour lists' sizes");
+  const auto particle = [n](std::int64_t j) { return j >= 0 && static_cast<std::size_t>(j) < n; };
+  const auto cell_link = [n](std::int32_t j) { return j >= -1 && (j < 0 || static_cast<std::size_t>(j) < n); };
+  std::vector<char> seen(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Kinematics& k = k_[i];
+    for (double x : {k.r.x, k.r.y, k.r.z, k.v.x, k.v.y, k.v.z, k.t, w_[i].x, w_[i].y, w_[i].z})
+      if (!std::isfinite(x)) bad("a non-finite position, velocity, spin or time of particle " + std::to_string(i));
+    if (k.t > now_ || !(t_last_[i] <= now_)) bad("particle " + std::to_string(i) + " has a time after the clock");
+    if (!(particle(k.last_partner) || k.last_partner == -1 || k.last_partner == kFloorPartner ||
+          (k.last_partner <= kWallPartner && k.last_partner > kWallPartner - 4)))
+      bad("particle " + std::to_string(i) + "'s last partner");
+    if (lists_ && k.list_count > cap_) bad("particle " + std::to_string(i) + "'s list count");
+    if (!particle(id_[i]) || seen[id_[i]]++ || slot_of_[id_[i]] != i) bad("the particle numbering is not a permutation");
+    if (cx_[i] < 0 || cx_[i] >= nx_ || cy_[i] < 0 || cy_[i] >= ny_ || cz_[i] < 0 || cz_[i] >= nz_ || !cell_link(next_[i]) ||
+        !cell_link(prev_[i]))
+      bad("particle " + std::to_string(i) + "'s cell");
+    for (const ParticleEvent* e : {&book_[i].ev, &book_[i].ev2})
+      if (static_cast<std::size_t>(e->type) >= kEventTypes || e->face > 5 || !(e->partner == -1 || particle(e->partner)))
+        bad("particle " + std::to_string(i) + "'s event");
+    if (lists_) {
+      const std::uint32_t* list = &list_[i * cap_];
+      for (std::uint32_t m = 0; m < cap_; ++m)  // the spare entries too: the 4-wide kernel reads them
+        if ((list[m] & kIndexMask) >= n || (list[m] >> kImageShift) > 26u) bad("particle " + std::to_string(i) + "'s list");
+      for (double x : {R_[i].x, R_[i].y, R_[i].z})
+        if (!std::isfinite(x)) bad("particle " + std::to_string(i) + "'s list centre");
+    }
+    // The cell holds what indexes it: the list centre (lists) or the position (cells), to 1e-6 d
+    // at a face; and a position stays within shell/2 of its list centre (the renewal's trigger).
+    // This also bounds every height by the grid (a forged z = 1e300 would size the profiles).
+    const Vec3 c = lists_ ? R_[i] : k.r;
+    auto in_cell = [](double x, double o, double h, std::int32_t ci, std::int32_t nc, bool open_top) {
+      const double lo = o + ci * h, hi = o + (ci + 1) * h;
+      return (ci == 0 || x >= lo - 1e-6) && ((ci == nc - 1 && !open_top) || x <= hi + 1e-6);
+    };
+    if (!in_cell(c.x, ox_, hx_, cx_[i], nx_, false) || !in_cell(c.y, oy_, hy_, cy_[i], ny_, false) ||
+        !in_cell(c.z, oz_, hz_, cz_[i], nz_, !pz_) || (lists_ && norm(k.r - R_[i]) > 0.5 * shell_ + 1e-6))
+      bad("particle " + std::to_string(i) + " is not where its cell or list centre says");
+    // Speeds: far above anything the drive and a fall from the grid's top can give (a forged
+    // 1e300 would carry a particle out of every range before its next event).
+    const double top = oz_ + (nz_ + 1) * hz_ + params_.drive.amplitude;
+    const double v_max = 1e4 + 100.0 * params_.derived.max_wall_speed + 10.0 * std::sqrt(2.0 * g_ * std::max(top, 0.0));
+    if (!(norm(k.v) <= v_max) || !(norm(w_[i]) <= 1e3 * v_max)) bad("particle " + std::to_string(i) + " moves faster than " + std::to_string(v_max));
+    // Inside the box at its own time (walls exactly; the floor with the drive's reach).
+    if ((!px_ && (k.r.x < 0.5 - 1e-6 || k.r.x > Lx_ - 0.5 + 1e-6)) || (!py_ && (k.r.y < 0.5 - 1e-6 || k.r.y > Ly_ - 0.5 + 1e-6)) ||
+        (has_floor_ && k.r.z < -params_.drive.amplitude + 0.5 - 1e-6))
+      bad("particle " + std::to_string(i) + " lies outside the box");
+  }
+  for (std::int32_t h : head_)
+    if (!cell_link(h)) bad("a cell's head");
+  for (std::size_t s = 0; s < n + kGlobalSlots; ++s)
+    if (std::isnan(times[s]) || times[s] < now_ - 1e-9 * (1.0 + now_)) bad("an event time before the clock");
 }
 
 std::size_t Simulation::memory_bytes() const {

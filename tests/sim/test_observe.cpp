@@ -4,11 +4,16 @@
 #include <hdf5.h>
 
 #include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <random>
 #include <filesystem>
 #include <numbers>
 #include <string>
 
 #include "lfo/sim/config.hpp"
+#include "lfo/sim/io/blob.hpp"
 #include "lfo/sim/io/run_folder.hpp"
 #include "lfo/sim/observe/recorder.hpp"
 #include "lfo/sim/simulation.hpp"
@@ -244,4 +249,66 @@ TEST(RunFolder, CorruptCheckpointIsRefusedWithAClearMessage) {
   // Truncated: refused too.
   fs::resize_file(dir / "checkpoint.bin", 100);
   EXPECT_THROW(io::read_checkpoint(dir, s2, r2, to_toml(p)), io::CheckpointError);
+}
+
+TEST(RunFolder, ForgedCheckpointsAreRefusedOrSafe) {
+  // Issue #12.7: checkpoints changed at random and given a valid checksum (a forgery, or a bug
+  // that writes garbage) must never crash resume or run on a broken state: each is refused with a
+  // CheckpointError (exit 2) or, when the change is indistinguishable from a real state (a
+  // mantissa bit of a velocity), restores into a state that runs and keeps its energy finite and
+  // its particles inside the box. 400 seeded forgeries of 1–8 random bytes each.
+  const Params p = default_config(std::vector<std::string>{"run.periods=20", "run.transient_periods=5"});
+  Simulation sim(p);
+  observe::Recorder rec(p);
+  sim.on_sample([&rec](const Simulation& s) { rec.sample(s); });
+  sim.advance_to(3.0);  // past the transient: series, profiles and lists are populated
+  const fs::path dir = fs::path(LFO_BINARY_DIR) / "tests" / "forged_ckpt";
+  fs::create_directories(dir);
+  io::write_checkpoint(dir, sim, rec, 0.0, to_toml(p));
+  std::string bytes;
+  {
+    std::ifstream in(dir / "checkpoint.bin", std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  constexpr std::size_t kHead = 8 + 4 + 8 + 8;  // magic, version, payload size, checksum
+  ASSERT_GT(bytes.size(), kHead + 1000);
+  const std::size_t config_end = kHead + 8 + to_toml(p).size();  // mutations past the config text
+  std::mt19937_64 eng(12);
+  int refused = 0, accepted = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    std::string forged = bytes;
+    std::uniform_int_distribution<std::size_t> where(config_end, forged.size() - 1);
+    const int changes = 1 + static_cast<int>(eng() % 8);
+    for (int c = 0; c < changes; ++c) forged[where(eng)] = static_cast<char>(eng() & 0xff);
+    const std::uint64_t sum = io::checksum(reinterpret_cast<const unsigned char*>(forged.data()) + kHead, forged.size() - kHead);
+    std::memcpy(forged.data() + 8 + 4 + 8, &sum, sizeof sum);
+    {
+      std::ofstream out(dir / "checkpoint.bin", std::ios::binary | std::ios::trunc);
+      out.write(forged.data(), static_cast<std::streamsize>(forged.size()));
+    }
+    Simulation s2(p);
+    observe::Recorder r2(p);
+    try {
+      io::read_checkpoint(dir, s2, r2, to_toml(p));
+    } catch (const io::CheckpointError&) {
+      ++refused;
+      continue;
+    }
+    ++accepted;
+    s2.on_sample([&r2](const Simulation& s) { r2.sample(s); });
+    try {
+      s2.advance_to(s2.time() + 0.3);
+    } catch (const std::runtime_error&) {
+      continue;  // the engine stopped with a message (e.g. its Zeno guard): not a crash
+    }
+    EXPECT_TRUE(std::isfinite(s2.total_energy())) << "trial " << trial;
+    for (std::size_t i = 0; i < s2.size(); ++i) {
+      const Vec3 r = s2.position(i);
+      EXPECT_TRUE(r.x >= 0.5 - 1e-6 && r.x <= 5 - 0.5 + 1e-6 && r.y >= 0.5 - 1e-6 && r.y <= 5 - 0.5 + 1e-6)
+          << "trial " << trial << ": particle " << i << " left the box";
+    }
+  }
+  std::printf("[figure] forged checkpoints: %d refused, %d accepted (and ran safely) of 400\n", refused, accepted);
+  EXPECT_EQ(refused + accepted, 400);
+  EXPECT_GT(refused, 200);  // most random bytes land in indices, counts and tags: the checks see them
 }

@@ -23,6 +23,11 @@ double slab_volume(double zc, double z1, double z2) {
 }  // namespace
 
 ProfileBin& Profile::at(std::int64_t k) {
+  // 2^26 bins (≥ 67000 d at the smallest bin): beyond that a height is a broken state, not physics.
+  constexpr std::int64_t kMaxBins = std::int64_t{1} << 26;
+  if (!bins_.empty() && (k < first_ + static_cast<std::int64_t>(bins_.size()) - kMaxBins || k >= first_ + kMaxBins))
+    throw std::runtime_error("a profile would need more than 2^26 bins (a particle at " + std::to_string(origin_ + static_cast<double>(k) * bin_) +
+                             " d): the state is broken");
   if (bins_.empty()) {
     first_ = k;
     bins_.resize(1);
@@ -59,10 +64,14 @@ void Profile::save(io::BlobWriter& w) const {
 }
 
 void Profile::restore(io::BlobReader& r) {
+  const double bin = bin_, origin = origin_;
   r.get(bin_);
   r.get(origin_);
   r.get(first_);
   r.get(bins_);
+  // A checkpoint's profile must be the one this config builds (issue #12.7: forged state).
+  if (bin_ != bin || origin_ != origin || first_ < -(std::int64_t{1} << 40) || first_ > (std::int64_t{1} << 40))
+    throw std::runtime_error("checkpoint state is inconsistent: a profile's binning differs from the config's");
 }
 
 Recorder::Recorder(const Params& p, std::filesystem::path snapshot_dir)
@@ -213,6 +222,13 @@ void Recorder::restore(io::BlobReader& r) {
   r.get(field_samples_);
   r.get(field_);
   r.get(snap_k_);
+  const std::size_t K = time_.size();
+  bool ok = zcm_.size() == K && wall_.size() == K && n_below_.size() == K && n_solid_.size() == K * g_free_.size() &&
+            g_free_ == p_.output.g_free && K <= static_cast<std::size_t>(p_.derived.samples) && field_samples_ >= 0 &&
+            snap_k_ >= 0 && field_.size() % static_cast<std::size_t>(std::max(fnx_, 1)) == 0;
+  for (std::int64_t s : strobe_) ok = ok && s >= 0 && static_cast<std::size_t>(s) < std::max<std::size_t>(K, 1);
+  for (double x : zcm_) ok = ok && std::isfinite(x);
+  if (!ok) throw std::runtime_error("checkpoint state is inconsistent: the recorded series do not fit the config");
 }
 
 }  // namespace lfo::sim::observe

@@ -171,6 +171,7 @@ class Simulation {
   void process_sample();
   void record_contact(std::uint32_t i, const Impulse& imp);
   void check_particle(std::uint32_t i) const;
+  void validate_restored(const std::vector<double>& times) const;
 
   // Cells (physics.md §9.2).
   void cell_setup();
