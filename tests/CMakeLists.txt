@@ -43,6 +43,8 @@ if(LFO_BUILD_TOOLS)
   set_tests_properties(cli.full_disk PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
   add_test(NAME cli.empty_names COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/empty_names.sh $<TARGET_FILE:lfo-sim>
            ${CMAKE_CURRENT_BINARY_DIR}/empty_names_work)
+  add_test(NAME cli.run_h5_integrity COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_h5_integrity.sh $<TARGET_FILE:lfo-sim>
+           $<TARGET_FILE:lfo-model> ${CMAKE_CURRENT_BINARY_DIR}/run_h5_integrity_work)
   add_test(NAME cli.model COMMAND ${CMAKE_COMMAND} -DMODEL=$<TARGET_FILE:lfo-model> -DSIM=$<TARGET_FILE:lfo-sim>
            -DWORK=${CMAKE_CURRENT_BINARY_DIR}/model_cli_work -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/model_cli.cmake)
   add_test(NAME cli.exit_codes COMMAND ${CMAKE_COMMAND} -DLFO_SIM=$<TARGET_FILE:lfo-sim>

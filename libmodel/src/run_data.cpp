@@ -39,7 +39,7 @@ std::vector<double> read_doubles(hid_t file, const std::string& name, const std:
   herr_t st = 0;
   if (total > 0) st = H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data());
   H5Dclose(ds);
-  if (st < 0) throw InputError(where + ": cannot read " + name);
+  if (st < 0) throw InputError(where + ": cannot read " + name + " (corrupt: its Fletcher-32 checksum or the file's structure fails)");
   if (dims) *dims = d;
   return out;
 }
@@ -91,6 +91,7 @@ RunData read_run(const std::filesystem::path& dir) {
   const std::string where = path.string();
   if (!std::filesystem::is_directory(dir)) throw InputError(dir.string() + ": no such run folder");
   if (!std::filesystem::exists(path)) throw InputError(where + ": missing (is the run finished? lfo-sim resume continues it)");
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // no HDF5-DIAG on stderr: every status becomes one message
   File f(where);
   if (f.id < 0) throw InputError(where + ": not an HDF5 file");
   RunData r;

@@ -161,17 +161,6 @@ void resolve(Params& p) {
   if (!std::isfinite(d.t_end))
     fail(std::string(p.run.unit == RunUnit::periods ? "run.transient_periods + run.periods" : "run.transient + run.duration") +
          " = " + num(p.run.transient + p.run.duration) + " gives an infinite end time: allowed a finite run");
-  // Times are doubles from t = 0: at t the resolution is t·2⁻⁵², and the TC model compares
-  // intervals with t_c (physics.md §5). Runs whose end leaves less than 1% of t_c resolved are
-  // refused (for t_c = 1e-6: t_end ≤ 4.5e7 t_g, 1.4e7 periods at S = 400).
-  double tc = 0;
-  for (double c : {p.collision.t_c, p.wall_collision.t_c})
-    if (c > 0) tc = tc > 0 ? std::min(tc, c) : c;
-  const double resolution = std::ldexp(d.t_end, -52);
-  if (tc > 0 && resolution > 0.01 * tc)
-    fail(std::string(p.run.unit == RunUnit::periods ? "run.transient_periods + run.periods" : "run.transient + run.duration") +
-         " ends at t = " + num(d.t_end) + " t_g, where double precision resolves only " + num(resolution) +
-         " t_g: allowed t_end ≤ " + num(0.01 * tc * std::ldexp(1.0, 52)) + " t_g (1% of collision.tc resolved)");
   const double samples = std::floor(p.run.duration / p.run.sample_interval * (1.0 + 1e-12));
   if (!(samples <= static_cast<double>(std::int64_t{1} << 34)))
     fail(std::string(window_key) + " / run.sample_interval = " + num(p.run.duration) + " / " + num(p.run.sample_interval) +
@@ -191,6 +180,21 @@ void resolve(Params& p) {
          ": the run needs ≈ " + gib(d.memory_bytes) + " GiB (N = " + std::to_string(d.n) + ", " + num(samples) +
          " samples): allowed at most 80% of this machine's " + gib(ram) + " GiB");
   }
+}
+
+void check_time_resolution(const Params& p) {
+  const Derived& d = p.derived;
+  // Times are doubles from t = 0: at t the resolution is t·2⁻⁵², and the TC model compares
+  // intervals with t_c (physics.md §5). Runs whose end leaves less than 1% of t_c resolved are
+  // refused (for t_c = 1e-6: t_end ≤ 4.5e7 t_g, 1.4e7 periods at S = 400).
+  double tc = 0;
+  for (double c : {p.collision.t_c, p.wall_collision.t_c})
+    if (c > 0) tc = tc > 0 ? std::min(tc, c) : c;
+  const double resolution = std::ldexp(d.t_end, -52);
+  if (tc > 0 && resolution > 0.01 * tc)
+    throw ConfigError(std::string(p.run.unit == RunUnit::periods ? "run.transient_periods + run.periods" : "run.transient + run.duration") +
+                      " ends at t = " + num(d.t_end) + " t_g, where double precision resolves only " + num(resolution) +
+                      " t_g: allowed t_end ≤ " + num(0.01 * tc * std::ldexp(1.0, 52)) + " t_g (1% of collision.tc resolved)");
 }
 
 std::string_view to_string(SideBoundary b) { return b == SideBoundary::wall ? "wall" : "periodic"; }

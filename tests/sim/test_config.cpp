@@ -218,7 +218,7 @@ TEST(ConfigErrors, InputsThatOverflowOrExhaustMemoryAreRefusedNamingTheKey) {
   // numbers).
   struct Case { std::string set, needle; };
   for (const Case& c : std::vector<Case>{
-           {"run.periods=1e20", "run.periods ends at t = "},                  // beyond the time resolution
+           {"run.periods=1e20", "run.periods / run.sample_interval = 1e+20 / 0.05 gives 2e+21 samples"},  // was a UB cast
            {"run.sample_interval=1e-12", "run.periods / run.sample_interval = 10 / 1e-12 gives 1e+13 samples"},
            {"run.sample_interval=5e-324", "gives inf samples"},
            {"particles.filling=1e12", "particles.filling = 1e+12 gives N ="},  // N = 2.5e13
@@ -226,8 +226,6 @@ TEST(ConfigErrors, InputsThatOverflowOrExhaustMemoryAreRefusedNamingTheKey) {
            {"output.profile_bin=1e-308", "output.profile_bin = 1e-308 is out of range: allowed [0.001, 1000]"},
            {"output.field_bin=1e-9", "output.field_bin = 1e-09 is out of range"},
            {"drive.omega=1e308", "drive.omega and drive.amplitude give S = A²ω² = inf"},
-           {"run.transient_periods=1e308", "allowed t_end ≤ 4.5036e+07 t_g"},  // t_c = 1e-6 must stay resolved
-           {"drive.strength=1e-308", "run.transient_periods + run.periods ends at"},
            {"box.lx=inf", "box.lx = inf is out of range: allowed ≥ 1, finite"},
        }) {
     const std::string e = error_of(kMinimal, {c.set});
@@ -235,6 +233,25 @@ TEST(ConfigErrors, InputsThatOverflowOrExhaustMemoryAreRefusedNamingTheKey) {
     EXPECT_FALSE(contains(e, "\n")) << "one line: " << e;
     EXPECT_LT(e.size(), 400u) << e;
   }
+}
+
+TEST(ConfigErrors, RunsBeyondTheTimeResolutionAreRefusedForRunning) {
+  // check_time_resolution (lfo-sim check/run/resume): t_end must leave 1% of t_c = 1e-6 resolved
+  // in double precision, t_end ≤ 0.01 t_c 2^52 = 4.5036e7 t_g. The library alone accepts them
+  // (programs advance part way), the tool refuses.
+  for (const auto& [set, needle] : std::vector<std::pair<std::string, std::string>>{
+           {"run.transient_periods=1e9", "run.transient_periods + run.periods ends at t = 3.141593e+08"},
+           {"run.transient_periods=1e308", "allowed t_end ≤ 4.5036e+07 t_g"},
+           {"drive.strength=1e-308", "run.transient_periods + run.periods ends at"}}) {
+    const Params p = parse(kMinimal, {set});
+    try {
+      check_time_resolution(p);
+      FAIL() << set << " was accepted for running";
+    } catch (const ConfigError& e) {
+      EXPECT_TRUE(contains(e.what(), needle)) << set << " → " << e.what();
+    }
+  }
+  EXPECT_NO_THROW(check_time_resolution(parse(kMinimal, {"run.periods=1e7", "run.sample_interval=1000"})));  // 3.1e6 t_g: fine
 }
 
 TEST(ConfigErrors, MessagesStayShortAndSayWhatToDo) {

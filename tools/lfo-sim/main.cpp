@@ -49,7 +49,9 @@ struct BadInput : std::runtime_error {
 };
 
 Params load(const std::string& path, const std::vector<std::string>& sets) {
-  return path.empty() ? lfo::sim::default_config(sets) : lfo::sim::load_config(path, sets);
+  Params p = path.empty() ? lfo::sim::default_config(sets) : lfo::sim::load_config(path, sets);
+  lfo::sim::check_time_resolution(p);
+  return p;
 }
 
 /// Seven significant digits for the human-readable lines (files hold full precision).
@@ -391,6 +393,7 @@ std::unique_ptr<Job> resume_job(const fs::path& d) {
   auto job = std::make_unique<Job>();
   job->lock = std::make_unique<FolderLock>(d);
   job->params = lfo::sim::load_config(d / "config.toml");
+  lfo::sim::check_time_resolution(job->params);
   job->dir = d;
   job->config_toml = lfo::sim::to_toml(job->params);
   job->resume = fs::exists(d / "checkpoint.bin");

@@ -85,6 +85,13 @@ void dataset(hid_t group, const char* name, const std::vector<T>& data, std::vec
   // No modification times in the object headers: the same run gives the same bytes.
   H5 dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, "create property list");
   check(H5Pset_obj_track_times(dcpl, 0), "switch off time tracking");
+  // Integrity (issue #12.7): each non-empty dataset is one chunk with HDF5's Fletcher-32
+  // checksum, which every reader (h5py, lfo-model) verifies on read: a corrupted run.h5 fails
+  // to read instead of giving silently wrong numbers.
+  if (total > 0) {
+    check(H5Pset_chunk(dcpl, static_cast<int>(dims.size()), dims.data()), "set the chunk");
+    check(H5Pset_fletcher32(dcpl), "add the Fletcher-32 filter");
+  }
   H5 ds(H5Dcreate2(group, name, native<T>(), space, H5P_DEFAULT, dcpl, H5P_DEFAULT), H5Dclose, "create dataset");
   if (total > 0) check(H5Dwrite(ds, native<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), "write dataset");
   attr_string(ds, "units", units);

@@ -181,6 +181,11 @@ struct Params {
 /// naming the key and the allowed range when something is inconsistent.
 void resolve(Params& p);
 
+/// For running the configured window to its end (lfo-sim check, run, resume): refuses a t_end at
+/// which double precision no longer resolves 1% of collision.tc (physics.md §5). Not part of
+/// resolve(): a program that only advances part way (duration = 1e9 as "open-ended") may.
+void check_time_resolution(const Params& p);
+
 std::string_view to_string(SideBoundary b);
 std::string_view to_string(ZBoundary b);
 std::string_view to_string(DriveShape s);

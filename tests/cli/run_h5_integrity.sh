@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Issue #12.7: run.h5's datasets carry HDF5's Fletcher-32 checksum, so a run file corrupted on
+# disk is refused by lfo-model (exit 2, one line naming the file) instead of giving wrong numbers.
+set -uo pipefail
+SIM=$1
+MODEL=$2
+WORK=$3
+rm -rf "$WORK"; mkdir -p "$WORK"
+"$SIM" run --out "$WORK/ok" --quiet --set run.periods=300 --set run.transient_periods=20 || exit 1
+"$MODEL" fit "$WORK/ok" --no-spectrum --json >/dev/null || { echo "the intact run does not fit"; exit 1; }
+cp -r "$WORK/ok" "$WORK/bad"
+size=$(stat -c %s "$WORK/bad/run.h5")
+# 64 bytes in the middle of the file: the datasets' chunks fill most of it (z_cm, n_solid, ...).
+printf '%064d' 0 | dd of="$WORK/bad/run.h5" bs=1 seek=$((size / 2)) conv=notrunc status=none
+out=$("$MODEL" fit "$WORK/bad" --no-spectrum 2>&1 >/dev/null); rc=$?
+[ "$rc" -eq 2 ] || { echo "a corrupted run.h5 gave exit $rc: $out"; exit 1; }
+grep -q "run.h5" <<<"$out" || { echo "the message does not name the file: $out"; exit 1; }
+[ "$(wc -l <<<"$out")" -eq 1 ] || { echo "not one line: $out"; exit 1; }
+echo "run.h5 integrity: ok ($out)"
