@@ -73,3 +73,4 @@ lfo_add_test(test_validation_ball SOURCES validation/test_ball.cpp LIBS lfo::sim
 lfo_add_test(test_validation_barometric SOURCES validation/test_barometric.cpp LIBS lfo::sim LABELS validation)
 lfo_add_test(test_validation_invariants SOURCES validation/test_invariants.cpp LIBS lfo::sim LABELS validation)
 lfo_add_test(test_validation_dilute_gas SOURCES validation/test_dilute_gas.cpp LIBS lfo::sim LABELS validation)
+lfo_add_test(test_sim_run_file_fuzz SOURCES sim/test_run_file_fuzz.cpp LIBS lfo::sim lfo::model)

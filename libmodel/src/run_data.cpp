@@ -33,6 +33,16 @@ std::vector<double> read_doubles(hid_t file, const std::string& name, const std:
   std::vector<hsize_t> d(static_cast<std::size_t>(std::max(rank, 1)), 1);
   if (rank > 0) H5Sget_simple_extent_dims(sp, d.data(), nullptr);
   H5Sclose(sp);
+  // A damaged dataspace may claim any size: no dataset holds more values than the file has bytes
+  // (the datasets are stored unfiltered but for a checksum).
+  hsize_t file_bytes = 0;
+  H5Fget_filesize(file, &file_bytes);
+  long double total_ld = 1;
+  for (hsize_t x : d) total_ld *= static_cast<long double>(x);
+  if (total_ld * 8 > static_cast<long double>(file_bytes) + 4096) {
+    H5Dclose(ds);
+    throw InputError(where + ": malformed run file: dataset " + name + " claims more values than the file holds (corrupt)");
+  }
   hsize_t total = 1;
   for (hsize_t x : d) total *= x;
   std::vector<double> out(total);

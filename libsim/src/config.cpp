@@ -48,6 +48,20 @@ constexpr std::array<std::array<std::string_view, 3>, 4> kExclusive = {{
     {"run.transient_periods", "run.transient", ""},
 }};
 
+/// A message fragment on one line: control characters shown as escapes (toml++ quotes the
+/// offending character, which may be a line break), at most 200 characters.
+std::string one_line(const std::string& s) {
+  std::string out;
+  for (const char c : s) {
+    if (c == '\n') out += "\\n";
+    else if (c == '\r') out += "\\r";
+    else if (c == '\t') out += "\\t";
+    else if (static_cast<unsigned char>(c) < 0x20) out += '?';
+    else out += c;
+  }
+  return out.size() <= 200 ? out : out.substr(0, 197) + "...";
+}
+
 /// At most 80 characters of a user's text in an error line.
 std::string clip(const std::string& s) { return s.size() <= 80 ? s : s.substr(0, 77) + "..."; }
 
@@ -304,7 +318,7 @@ Params parse_config(std::string_view toml_text, std::span<const std::string> ove
   } catch (const toml::parse_error& e) {
     std::ostringstream os;
     os << src << ":" << e.source().begin.line << ":" << e.source().begin.column << ": TOML syntax error: "
-       << e.description();
+       << one_line(std::string(e.description()));
     throw ConfigError(os.str());
   }
   for (const auto& ov : overrides) apply_override(root, ov, src);

@@ -1,6 +1,9 @@
 // Config parsing, derived parameters (physics.md §1.1, §2.1) and every validation error path.
 #include <gtest/gtest.h>
 
+#include <cstring>
+#include <random>
+
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -345,4 +348,47 @@ TEST(ConfigSchema, EveryKeyIsDocumented) {
     needle.append(key).push_back('`');
     EXPECT_TRUE(contains(doc, needle)) << key;
   }
+}
+
+TEST(ConfigFuzz, RandomMutationsAreParsedOrRefusedWithAConfigError) {
+  // Issue #12 (tests): a seeded random-mutation fuzz of the parser, bounded (4000 inputs, < 1 s).
+  // Each mutation of the column's TOML — flipped, inserted or deleted bytes, and random --set
+  // overrides — either parses to a resolved config or throws ConfigError with a one-line message:
+  // no other exception, no crash, no hang.
+  std::mt19937_64 eng(2026);
+  const std::string base = kMinimal;
+  const char* alphabet = "=[].\"'#\n 0123456789eE+-_abcdefghijklmnopqrstuvwxyz,{}inf nan";
+  int parsed = 0, refused = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    std::string text = base;
+    std::vector<std::string> sets;
+    const int edits = 1 + static_cast<int>(eng() % 6);
+    for (int e = 0; e < edits; ++e) {
+      const std::size_t at = eng() % (text.size() + 1);
+      const char c = alphabet[eng() % std::strlen(alphabet)];
+      switch (eng() % 4) {
+        case 0: if (at < text.size()) text[at] = c; break;
+        case 1: text.insert(at, 1, c); break;
+        case 2: if (at < text.size()) text.erase(at, 1 + eng() % 8); break;
+        default: {
+          static const char* keys[] = {"drive.strength", "run.periods", "particles.n", "box.lx", "output.g_free",
+                                       "init.seed", "collision.tc", "engine.neighbour_shell"};
+          std::string v;
+          for (int k = 0, n = 1 + static_cast<int>(eng() % 6); k < n; ++k) v += alphabet[eng() % std::strlen(alphabet)];
+          sets.push_back(std::string(keys[eng() % 8]) + "=" + v);
+        }
+      }
+    }
+    try {
+      parse(text, sets);
+      ++parsed;
+    } catch (const ConfigError& e) {
+      ++refused;
+      EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << "trial " << trial << ": " << e.what();
+    }
+    // Anything else (std::bad_alloc, std::out_of_range, ...) escapes and fails the test.
+  }
+  std::printf("[figure] config fuzz: %d parsed, %d refused of 4000\n", parsed, refused);
+  EXPECT_EQ(parsed + refused, 4000);
+  EXPECT_GT(refused, 1000);  // most mutations break the TOML or a range
 }
