@@ -45,6 +45,9 @@ if(LFO_BUILD_TOOLS)
            ${CMAKE_CURRENT_BINARY_DIR}/empty_names_work)
   add_test(NAME cli.run_h5_integrity COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_h5_integrity.sh $<TARGET_FILE:lfo-sim>
            $<TARGET_FILE:lfo-model> ${CMAKE_CURRENT_BINARY_DIR}/run_h5_integrity_work)
+  add_test(NAME cli.sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep.sh $<TARGET_FILE:lfo-sim> $<TARGET_FILE:lfo-model>
+           ${CMAKE_CURRENT_BINARY_DIR}/sweep_work)
+  set_tests_properties(cli.sweep PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
   add_test(NAME cli.model COMMAND ${CMAKE_COMMAND} -DMODEL=$<TARGET_FILE:lfo-model> -DSIM=$<TARGET_FILE:lfo-sim>
            -DWORK=${CMAKE_CURRENT_BINARY_DIR}/model_cli_work -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/model_cli.cmake)
   add_test(NAME cli.exit_codes COMMAND ${CMAKE_COMMAND} -DLFO_SIM=$<TARGET_FILE:lfo-sim>

@@ -610,4 +610,6 @@ nlohmann::json derived_json(const Params& p) {
   return j;
 }
 
+bool is_config_key(std::string_view key) { return known_key(key); }
+
 }  // namespace lfo::sim

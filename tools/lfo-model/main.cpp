@@ -1,6 +1,7 @@
 // lfo-model: the LFO frequency from a run's spectrum beside the models' predictions (libmodel).
 // Thin: parse, call libmodel, print. Exit codes: 0 success, 1 runtime failure, 2 bad input.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -111,8 +112,42 @@ struct FitOptions {
   bool csv = false, json = false, no_spectrum = false;
 };
 
-int cmd_fit(const std::vector<std::string>& dirs, FitOptions o) {
+/// A sweep folder (DIR/sweep.json, lfo-sim sweep) stands for its finished runs; each run keeps
+/// its point's name and swept keys for the table.
+std::vector<std::string> expand_sweeps(const std::vector<std::string>& dirs, std::map<std::string, nlohmann::json>& point_of) {
+  std::vector<std::string> out;
+  for (const auto& d : dirs) {
+    const fs::path manifest = fs::path(d) / "sweep.json";
+    if (!fs::exists(manifest)) {
+      out.push_back(d);
+      continue;
+    }
+    std::ifstream in(manifest);
+    const nlohmann::json m = nlohmann::json::parse(in, nullptr, false);
+    if (!m.is_object() || !m.contains("points") || !m["points"].is_array())
+      throw InputError(manifest.string() + ": not an lfo sweep manifest");
+    std::size_t pending = 0;
+    for (const auto& pt : m["points"])
+      for (const auto& r : pt.value("runs", nlohmann::json::array())) {
+        if (r.value("status", "") != "finished") {
+          ++pending;
+          continue;
+        }
+        const std::string dir = (fs::path(d) / r.value("dir", "")).string();
+        out.push_back(dir);
+        point_of[dir] = {{"point", pt.value("name", "")}, {"sweep_keys", pt.value("keys", nlohmann::json::object())}};
+      }
+    if (pending > 0)
+      std::cerr << "lfo-model: note: " << d << ": " << pending << " runs of the sweep are not finished (lfo-sim sweep completes them); fitted without them\n";
+  }
+  if (out.empty()) throw InputError("no finished run to fit");
+  return out;
+}
+
+int cmd_fit(const std::vector<std::string>& given, FitOptions o) {
   o.ensemble.resampling = o.resampling == "bootstrap" ? Resampling::bootstrap : Resampling::jackknife;
+  std::map<std::string, nlohmann::json> point_of;
+  const std::vector<std::string> dirs = expand_sweeps(given, point_of);
   std::vector<RunData> runs;
   for (const auto& d : dirs) runs.push_back(read_run(d));
   std::vector<EnsembleAnalysis> ensembles;
@@ -125,6 +160,7 @@ int cmd_fit(const std::vector<std::string>& dirs, FitOptions o) {
     ensembles.push_back(analyse_ensemble(rs, o.ensemble));
     const EnsembleAnalysis& a = ensembles.back();
     nlohmann::json g = to_json(a);
+    if (const auto it = point_of.find(rs.front()->dir.string()); it != point_of.end()) g.update(it->second);
     // The averaged spectrum: in the run folder (one run) or beside the ensemble's folders, where
     // that folder is writable; a read-only folder gets none (spectrum_file null, one note).
     g["spectrum_file"] = nullptr;
@@ -154,9 +190,20 @@ int cmd_fit(const std::vector<std::string>& dirs, FitOptions o) {
                         "ratio_thermodynamic", "ratio_ode", "ratio_continuum_fit", "ratio_thermodynamic_fit",
                         "ratio_cushion_fit", "gamma_eff", "m_g_over_m_s", "h_offset"};
   if (o.csv) {
+    // A sweep's table leads with its point and swept keys (one column each).
+    std::vector<std::string> swept;
+    for (const auto& g : out)
+      if (g.contains("sweep_keys"))
+        for (const auto& [k, v] : g["sweep_keys"].items())
+          if (std::find(swept.begin(), swept.end(), k) == swept.end()) swept.push_back(k);
+    if (!swept.empty()) std::cout << "point,";
+    for (const auto& k : swept) std::cout << k << ",";
     for (std::size_t k = 0; k < std::size(cols); ++k) std::cout << (k ? "," : "") << cols[k];
     std::cout << ",runs\n";
     for (const auto& g : out) {
+      if (!swept.empty()) std::cout << g.value("point", "") << ",";
+      for (const auto& k : swept)
+        std::cout << (g.contains("sweep_keys") && g["sweep_keys"].contains(k) ? g["sweep_keys"][k].dump() : std::string()) << ",";
       for (std::size_t k = 0; k < std::size(cols); ++k) std::cout << (k ? "," : "") << (g[cols[k]].is_null() ? std::string("") : g[cols[k]].dump());
       std::cout << "," << g["runs"] << "\n";
     }
@@ -273,7 +320,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> dirs;
   FitOptions fo;
   auto* fit = app.add_subcommand("fit", "Group runs into ensembles: omega0 (fit, autocorrelation, argmax) with errors beside every model");
-  fit->add_option("runs", dirs, "Run folders (lfo-sim run --out ...)")->required();
+  fit->add_option("runs", dirs, "Run folders (lfo-sim run --out ...), ensemble members, or sweep folders (lfo-sim sweep --out ...)")->required();
   fit->add_option("--gamma", fo.ensemble.gamma, "Adiabatic index of the thermodynamic and cushion models (paper: 1.67)")
       ->check(lfo::tools::finite_positive());
   fit->add_option("--resample", fo.resampling, "Errors by resampling the runs: jackknife (default) or bootstrap")

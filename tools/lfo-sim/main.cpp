@@ -30,6 +30,7 @@
 #include "lfo/sim/simulation.hpp"
 
 #include "../common/command_line.hpp"
+#include "sweep_spec.hpp"
 
 namespace {
 
@@ -230,7 +231,14 @@ int run_jobs(std::vector<std::unique_ptr<Job>>& jobs, int threads, bool quiet, b
   std::vector<std::thread> pool;
   for (int k = 0; k < std::max(1, threads); ++k)
     pool.emplace_back([&] {
-      for (std::size_t i; (i = next++) < jobs.size();) run_job(*jobs[i]);
+      for (std::size_t i; (i = next++) < jobs.size();) {
+        if (g_stop.load()) {  // interrupted: start nothing more (its folder resumes later)
+          jobs[i]->error = "not started (interrupted); lfo-sim resume or the same sweep command starts it";
+          jobs[i]->status = kExitRuntime;
+          continue;
+        }
+        run_job(*jobs[i]);
+      }
     });
   const bool tty = !quiet && ::isatty(STDERR_FILENO);
   const auto start = std::chrono::steady_clock::now();
@@ -248,11 +256,15 @@ int run_jobs(std::vector<std::unique_ptr<Job>>& jobs, int threads, bool quiet, b
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const Params& p = jobs[0]->params;
     char line[256];
-    if (p.derived.period > 0)
-      std::snprintf(line, sizeof line, "\r%s%.0f/%.0f periods  t = %.4g t_g  %.3g events/s  ETA %.0f s   ",
-                    jobs.size() > 1 ? (std::to_string(jobs.size()) + " runs: ").c_str() : "", frac * p.derived.t_end / p.derived.period,
-                    p.derived.t_end / p.derived.period, frac * p.derived.t_end, events / std::max(el, 1e-9),
-                    frac > 0 ? el * (1 - frac) / frac : 0.0);
+    std::size_t done = 0;
+    for (auto& j : jobs) done += j->status >= 0;
+    if (jobs.size() > 1)  // an ensemble or a sweep: one line for all of it
+      std::snprintf(line, sizeof line, "\r%zu/%zu runs done  %.1f%% of the work  %.3g events/s  ETA %.0f s   ", done, jobs.size(),
+                    100 * frac, events / std::max(el, 1e-9), frac > 0 ? el * (1 - frac) / frac : 0.0);
+    else if (p.derived.period > 0)
+      std::snprintf(line, sizeof line, "\r%.0f/%.0f periods  t = %.4g t_g  %.3g events/s  ETA %.0f s   ",
+                    frac * p.derived.t_end / p.derived.period, p.derived.t_end / p.derived.period, frac * p.derived.t_end,
+                    events / std::max(el, 1e-9), frac > 0 ? el * (1 - frac) / frac : 0.0);
     else
       std::snprintf(line, sizeof line, "\rt = %.4g / %.4g t_g  %.3g events/s  ETA %.0f s   ", frac * p.derived.t_end,
                     p.derived.t_end, events / std::max(el, 1e-9), frac > 0 ? el * (1 - frac) / frac : 0.0);
@@ -437,6 +449,169 @@ int cmd_resume(const std::string& dir, int threads, bool quiet, bool json) {
   return run_jobs(jobs, std::min<int>(threads, static_cast<int>(jobs.size())), quiet, json);
 }
 
+// ---------------------------------------------------------------------------------------------
+// Sweeps (docs/sweeps.md)
+// ---------------------------------------------------------------------------------------------
+struct SweepOptions {
+  std::string spec, out;
+  int jobs = 1;
+  bool force = false, dry_run = false, quiet = false;
+};
+
+std::string seed_folder(std::int64_t s) {
+  char name[32];
+  std::snprintf(name, sizeof name, "seed-%04lld", static_cast<long long>(s));
+  return name;
+}
+
+/// The manifest DIR/sweep.json: the spec, and every point's keys, runs and their status.
+void write_manifest(const fs::path& root, const lfo::tools::SweepSpec& spec) {
+  nlohmann::json m;
+  m["format"] = "lfo sweep 1";
+  m["lfo_version"] = LFO_VERSION;
+  m["spec"] = fs::absolute(spec.path).string();
+  m["spec_hash"] = spec.hash;
+  m["base"] = spec.base.empty() ? "built-in column (data/configs/column.toml)" : spec.base;
+  m["set"] = spec.fixed;
+  m["swept"] = spec.swept;
+  m["seeds"] = spec.seeds;
+  m["points"] = nlohmann::json::array();
+  std::size_t finished = 0, total = 0;
+  for (const auto& pt : spec.points) {
+    nlohmann::json jp;
+    jp["name"] = pt.name;
+    jp["keys"] = nlohmann::json::object();
+    for (const auto& [k, v] : pt.keys) jp["keys"][k] = nlohmann::json::parse(v, nullptr, false).is_discarded() ? nlohmann::json(v) : nlohmann::json::parse(v);
+    jp["runs"] = nlohmann::json::array();
+    for (std::int64_t s : spec.seeds) {
+      const fs::path d = root / pt.name / seed_folder(s);
+      const std::string status = finished_run(d) ? "finished" : fs::exists(d / "checkpoint.bin") ? "interrupted" : "pending";
+      finished += status == "finished", ++total;
+      jp["runs"].push_back({{"seed", s}, {"dir", (fs::path(pt.name) / seed_folder(s)).string()}, {"status", status},
+                            {"summary", status == "finished" ? nlohmann::json((fs::path(pt.name) / seed_folder(s) / "summary.json").string())
+                                                             : nlohmann::json(nullptr)}});
+    }
+    m["points"].push_back(jp);
+  }
+  m["runs_finished"] = finished;
+  m["runs_total"] = total;
+  lfo::sim::io::write_file_atomic(root / "sweep.json", m.dump(2) + "\n");
+}
+
+int cmd_sweep(const SweepOptions& o) {
+  if (o.spec.empty()) throw BadInput("sweep: the spec file name is empty");
+  if (o.out.empty()) throw BadInput("sweep: --out DIR is required (the sweep's folder)");
+  const lfo::tools::SweepSpec spec = lfo::tools::read_sweep_spec(o.spec);
+  const fs::path root(o.out);
+  // Every point of every seed is resolved before anything is written (bad input: exit 2).
+  struct Planned {
+    const lfo::tools::SweepPoint* point;
+    std::int64_t seed;
+    Params params;
+  };
+  std::vector<Planned> plan;
+  for (const auto& pt : spec.points)
+    for (std::int64_t s : spec.seeds) {
+      std::vector<std::string> sets = spec.sets(pt);
+      sets.push_back("init.seed=" + std::to_string(s));
+      try {
+        plan.push_back({&pt, s, load(spec.base, sets)});
+      } catch (const lfo::sim::ConfigError& e) {
+        throw BadInput("sweep point " + pt.name + ": " + e.what());
+      }
+    }
+  if (fs::exists(root / "sweep.json")) {
+    std::ifstream in(root / "sweep.json");
+    const nlohmann::json m = nlohmann::json::parse(in, nullptr, false);
+    const std::string old = m.is_object() && m.contains("spec_hash") && m["spec_hash"].is_string() ? m["spec_hash"].get<std::string>() : "";
+    if (old != spec.hash && !o.force)
+      throw BadInput("'" + o.out + "' holds a sweep of another spec (sweep.json, spec hash " + old.substr(0, 16) +
+                     "): use another --out, or --force to redo the runs whose config changed");
+  } else if (fs::exists(root) && !fs::is_directory(root)) {
+    throw BadInput("--out '" + o.out + "' exists and is not a folder");
+  }
+  if (o.dry_run) {
+    // A calibration run of each point (its first seed) measures its speed; the estimate scales
+    // that to every seed's whole run.
+    std::cout << "sweep " << o.spec << ": " << spec.points.size() << " points × " << spec.seeds.size() << " seeds = " << plan.size()
+              << " runs into " << o.out << "\n";
+    double total = 0;
+    for (std::size_t k = 0; k < plan.size(); k += spec.seeds.size()) {
+      const Params& p = plan[k].params;
+      lfo::sim::Simulation sim(p);
+      // The first periods after the lattice melts are cheap (the column is still dilute): time
+      // the second 20 periods (or 2% of the run), not the first.
+      const double piece = std::min(0.02 * p.derived.t_end, p.derived.period > 0 ? 20 * p.derived.period : 20.0);
+      sim.advance_to(piece, &g_stop);
+      const double t1 = sim.time();
+      const auto t0 = std::chrono::steady_clock::now();
+      sim.advance_to(2 * piece, &g_stop);
+      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double per_run = wall * p.derived.t_end / std::max(sim.time() - t1, 1e-12);
+      total += per_run * static_cast<double>(spec.seeds.size());
+      std::cout << "  " << plan[k].point->name << ":";
+      for (const auto& [key, v] : plan[k].point->keys) std::cout << " " << key << "=" << v;
+      std::cout << "  ≈ " << fmt(per_run) << " s per run\n";
+      if (g_stop.load()) return kExitRuntime;
+    }
+    auto span = [](double s) {
+      char b[64];
+      if (s < 120) std::snprintf(b, sizeof b, "%.0f s", s);
+      else if (s < 7200) std::snprintf(b, sizeof b, "%.0f min", s / 60);
+      else std::snprintf(b, sizeof b, "%.1f h", s / 3600);
+      return std::string(b);
+    };
+    std::cout << "estimate: " << span(total) << " on one core, " << span(total / std::max(1, o.jobs)) << " with --jobs " << o.jobs
+              << " (from " << spec.points.size() << " calibration runs: periods 20-40 of each point; a column settles further later)\n";
+    return kExitOk;
+  }
+  fs::create_directories(root);
+  std::vector<std::unique_ptr<Job>> jobs;
+  std::size_t skipped = 0;
+  for (const Planned& pl : plan) {
+    const fs::path d = root / pl.point->name / seed_folder(pl.seed);
+    const std::string toml = lfo::sim::to_toml(pl.params);
+    if (fs::exists(d / "config.toml")) {
+      std::ifstream in(d / "config.toml");
+      std::stringstream ss;
+      ss << in.rdbuf();
+      if (ss.str() != toml) {
+        if (!o.force) throw BadInput("'" + d.string() + "' holds a run of another config (the base config changed?): --force redoes it");
+        auto job = std::make_unique<Job>();
+        job->lock = std::make_unique<FolderLock>(d);
+        clear_run_folder(d);
+        job->params = pl.params, job->dir = d, job->config_toml = toml;
+        lfo::sim::io::write_file_atomic(d / "config.toml", toml);
+        jobs.push_back(std::move(job));
+        continue;
+      }
+      if (finished_run(d)) {
+        ++skipped;
+        continue;
+      }
+      jobs.push_back(resume_job(d));  // from its checkpoint, or afresh when it never wrote one
+      continue;
+    }
+    fs::create_directories(d);
+    auto job = std::make_unique<Job>();
+    job->lock = std::make_unique<FolderLock>(d);
+    clear_run_folder(d);
+    job->params = pl.params, job->dir = d, job->config_toml = toml;
+    lfo::sim::io::write_file_atomic(d / "config.toml", toml);
+    jobs.push_back(std::move(job));
+  }
+  write_manifest(root, spec);
+  if (!o.quiet)
+    std::cerr << "lfo-sim: sweep " << o.spec << ": " << plan.size() << " runs, " << skipped << " finished before, " << jobs.size()
+              << " to run with " << std::min<std::size_t>(static_cast<std::size_t>(o.jobs), std::max<std::size_t>(jobs.size(), 1))
+              << " jobs\n";
+  int status = kExitOk;
+  if (!jobs.empty()) status = run_jobs(jobs, std::min<int>(o.jobs, static_cast<int>(jobs.size())), true, false);
+  write_manifest(root, spec);
+  if (!o.quiet) std::cout << "lfo-sim: sweep manifest " << (root / "sweep.json").string() << "\n";
+  return status;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -473,6 +648,16 @@ int main(int argc, char** argv) {
   resume->add_flag("--quiet", rquiet, "Print nothing but errors");
   resume->add_flag("--json", rjson, "Print the summary as JSON");
 
+  SweepOptions so;
+  so.jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  auto* sweep = app.add_subcommand("sweep", "Run a grid of configs × seeds (docs/sweeps.md); resumable, one manifest sweep.json");
+  sweep->add_option("spec", so.spec, "Sweep spec (TOML: base, seeds, [set], [grid], [zip])")->required();
+  sweep->add_option("--out", so.out, "The sweep's folder: DIR/POINT/seed-NNNN/ and DIR/sweep.json")->required();
+  sweep->add_option("--jobs", so.jobs, "Runs at once (default: the cores)")->check(CLI::Range(1, 1024));
+  sweep->add_flag("--force", so.force, "Accept a changed spec: redo the runs whose config changed");
+  sweep->add_flag("--dry-run", so.dry_run, "Print the points and a run-time estimate from short calibration runs; run nothing");
+  sweep->add_flag("--quiet", so.quiet, "Print nothing but errors");
+
   if (const auto stop = lfo::tools::parse_command_line(app, argc, argv, "lfo-sim")) return *stop;
   ro.config_given = run->count("config") > 0, ro.out_given = run->count("--out") > 0, ro.seeds_given = run->count("--seeds") > 0;
   if (check->parsed() && check->count("config") > 0 && config.empty()) {
@@ -484,10 +669,14 @@ int main(int argc, char** argv) {
     if (check->parsed()) return cmd_check(config, sets, json);
     if (run->parsed()) return cmd_run(ro);
     if (resume->parsed()) return cmd_resume(resume_dir, rjobs, rquiet, rjson);
+    if (sweep->parsed()) return cmd_sweep(so);
   } catch (const lfo::sim::ConfigError& e) {
     std::cerr << "lfo-sim: error: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const BadInput& e) {
+    std::cerr << "lfo-sim: error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const lfo::tools::SweepSpecError& e) {
     std::cerr << "lfo-sim: error: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {

@@ -56,6 +56,9 @@ nlohmann::json derived_json(const Params& p);
 /// parse_config(to_toml(p)) == p.
 std::string to_toml(const Params& p);
 
+/// Whether `key` ("section.key") is a config key (docs/config.md).
+bool is_config_key(std::string_view key);
+
 /// The ensemble key of a run: FNV-1a 64 (standard offset basis 14695981039346656037) of
 /// to_toml(p) with init.seed set to 0, as 16 hex digits. Runs with equal keys differ only in
 /// their seed: one ensemble (run.h5 attribute `ensemble_key`; libmodel groups by it).
