@@ -17,6 +17,7 @@ packages=(
   libtomlplusplus-dev  # config files
   nlohmann-json3-dev   # JSON output
   libhdf5-dev          # run folder
+  python3-numpy python3-matplotlib python3-h5py   # data/studies/*.py: reports and figures (tested)
 )
 
 missing=()

@@ -1,0 +1,240 @@
+#!/usr/bin/python3
+"""The paper's column figures as PNG from lfo sweep folders (issue #13; docs/reproduction.md).
+
+    /usr/bin/python3 data/studies/paper_figures.py --lfo-model build/tools/lfo-model \
+        --out docs/figures/paper SWEEP_DIR...
+
+Each SWEEP_DIR is an `lfo-sim sweep` folder (e.g. runs/column-quick, runs/width-quick). Writes:
+  fig3a_zcm.png       z_cm(t) sub-period and stroboscopic, one run at the lowest and a high S (A = 1)
+  fig3b_spectra.png   the ensemble-averaged spectra of several S (A = 1), with each fitted ω₀
+  fig4_lfo.png        ω₀ (fit), I₀, A₀ against S per amplitude and per width
+  fig6_models.png     ω₀ of the simulation beside the continuum, thermodynamic and cushion models
+  fig1b_profiles.png  φ(z) and T_g(z) in the floor frame for three (A, S)
+and figures.json (which runs made each figure). Needs Debian's python3-numpy, -matplotlib, -h5py.
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+
+try:
+    import numpy as np
+    import h5py
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+except ImportError as e:
+    sys.exit(f"paper_figures.py: {e}: install Debian's python3-numpy, python3-matplotlib and python3-h5py; run with /usr/bin/python3")
+
+
+def fit_sweep(lfo_model, sweep):
+    out = subprocess.run([lfo_model, "fit", sweep, "--json"], capture_output=True, text=True)
+    if out.returncode != 0:
+        sys.exit(f"paper_figures.py: lfo-model fit {sweep} failed: {out.stderr.strip()}")
+    d = json.loads(out.stdout)
+    rows = d if isinstance(d, list) else d["ensembles"]
+    for r in rows:
+        r["sweep"] = sweep
+        r["lx"] = r.get("sweep_keys", {}).get("box.lx", 5.0)
+    return rows
+
+
+def val(r, k):
+    x = r.get(k)
+    return float("nan") if x is None else float(x)
+
+
+def run_dirs(r):
+    return [os.path.join(r["sweep"], r["point"], f"seed-{s:04d}") for s in r["seeds"]]
+
+
+def series(label, rows, key, err=None):
+    rows = sorted(rows, key=lambda r: val(r, "S"))
+    S = np.array([val(r, "S") for r in rows])
+    y = np.array([val(r, key) for r in rows])
+    e = np.array([val(r, err) if err else np.nan for r in rows])
+    return S, y, e
+
+
+def groups(rows):
+    """(label, rows) per amplitude at l_x = 5, and per width at A = 1 if there are several widths."""
+    out = []
+    for A in sorted({val(r, "A") for r in rows}):
+        g = [r for r in rows if val(r, "A") == A and r["lx"] == 5.0]
+        if g:
+            out.append((f"A = {A:g}, l_x = 5", g))
+    widths = sorted({r["lx"] for r in rows})
+    if len(widths) > 1:
+        for lx in widths:
+            if lx == 5.0:
+                continue
+            g = [r for r in rows if r["lx"] == lx and val(r, "A") == 1.0]
+            if g:
+                out.append((f"A = 1, l_x = {lx:g}", g))
+    return out
+
+
+def fig4(rows, out):
+    fig, ax = plt.subplots(1, 3, figsize=(14, 4.2))
+    for label, g in groups(rows):
+        S, w, e = series(label, g, "omega0_fit", "omega0_fit_error")
+        ax[0].errorbar(S, w, yerr=e, fmt="o-", capsize=3, label=label)
+        S, I, _ = series(label, g, "I0")
+        ax[1].plot(S, I, "o-", label=label)
+        S, a0, e = series(label, g, "A0", "A0_error")
+        ax[2].errorbar(S, a0, yerr=e, fmt="o-", capsize=3, label=label)
+    for a, (yl, log) in zip(ax, (("ω₀ [rad/t_g] (damped-oscillator fit)", True), ("I₀ = P(ω₀)/P_low − 1", False), ("A₀ = σ(z_cm) [d]", True))):
+        a.set_xscale("log")
+        if log:
+            a.set_yscale("log")
+        a.set_xlabel("S = A²ω²/(g d)"), a.set_ylabel(yl), a.grid(True, which="both", alpha=0.3)
+    ax[0].legend(fontsize=7)
+    fig.suptitle("Paper Fig. 4: the LFO against S (errors: jackknife over seeds, 1σ)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out, dpi=100)
+    plt.close(fig)
+
+
+def fig6(rows, out):
+    gs = groups(rows)
+    fig, axes = plt.subplots(1, max(1, len(gs)), figsize=(4.5 * max(1, len(gs)), 4), squeeze=False)
+    for ax, (label, g) in zip(axes[0], gs):
+        S, w, e = series(label, g, "omega0_fit", "omega0_fit_error")
+        ax.errorbar(S, w, yerr=e, fmt="ko", capsize=3, label="simulation (fit)")
+        for k, st, name in (("omega0_continuum", "--", "continuum √(gρ_g/m_s)"), ("omega0_thermodynamic", ":", "thermodynamic √(γg/h_g)"),
+                            ("omega0_cushion", "-", "cushion √(γg/h_cushion) [proposal]")):
+            S, m, _ = series(label, g, k)
+            ax.plot(S, m, st, label=name)
+        ax.set_xscale("log"), ax.set_yscale("log"), ax.set_title(label, fontsize=9)
+        ax.set_xlabel("S"), ax.set_ylabel("ω₀ [rad/t_g]"), ax.grid(True, which="both", alpha=0.3)
+    axes[0][0].legend(fontsize=7)
+    fig.suptitle("Paper Fig. 6: simulation against the models", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out, dpi=100)
+    plt.close(fig)
+
+
+def read_spectrum(path):
+    smooth, part = [], 0
+    with open(path) as f:
+        for line in f:
+            line = line.strip()
+            if not line:
+                part = 1
+                continue
+            if part == 1 and line[0].isdigit():
+                w, _, p = map(float, line.split(","))
+                smooth.append((w, p))
+    return np.array(smooth)
+
+
+def pick_A1(rows):
+    return sorted([r for r in rows if val(r, "A") == 1.0 and r["lx"] == 5.0], key=lambda r: val(r, "S"))
+
+
+def fig3b(rows, out):
+    g = pick_A1(rows)
+    fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    used = []
+    for r in g:
+        f = r.get("spectrum_file")
+        if not f or not os.path.exists(f):
+            continue
+        sm = read_spectrum(f)
+        line, = ax.loglog(sm[:, 0], sm[:, 1], lw=1, label=f"S = {val(r, 'S'):g}")
+        if r.get("omega0_fit") is not None:
+            ax.axvline(val(r, "omega0_fit"), color=line.get_color(), ls=":", lw=0.8)
+        used.append(r["point"])
+    ax.set_xlabel("ω [rad/t_g]"), ax.set_ylabel("PSD of z_cm [d² t_g] (log-binned)")
+    ax.set_title("Paper Fig. 3b: averaged spectra at A = 1 (dotted: fitted ω₀)", fontsize=9)
+    ax.legend(fontsize=7), ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out, dpi=100)
+    plt.close(fig)
+    return used
+
+
+def fig3a(rows, out):
+    g = pick_A1(rows)
+    if not g:
+        return []
+    chosen = [g[0], g[-1]] if len(g) > 1 else [g[0]]
+    fig, axes = plt.subplots(len(chosen), 1, figsize=(8, 2.6 * len(chosen)), squeeze=False)
+    used = []
+    for ax, r in zip(axes[:, 0], chosen):
+        d = run_dirs(r)[0]
+        with h5py.File(os.path.join(d, "run.h5"), "r") as f:
+            T = float(f.attrs["period"])
+            t, z = f["/series/time"][:], f["/series/z_cm"][:]
+            ts, zs = f["/series/stroboscopic_time"][:], f["/series/stroboscopic_z_cm"][:]
+        n = min(len(t), int(200 * 20))  # the first 200 periods of the window
+        ax.plot((t[:n] - t[0]) / T, z[:n], lw=0.5, color="0.5", label="every 0.05 T")
+        m = ts < t[n - 1]
+        ax.plot((ts[m] - t[0]) / T, zs[m], "k.-", ms=2, lw=0.8, label="stroboscopic (wall at its maximum)")
+        ax.set_title(f"S = {val(r, 'S'):g}, A = 1 ({os.path.relpath(d, r['sweep'])})", fontsize=9)
+        ax.set_xlabel("t / T after the transient"), ax.set_ylabel("z_cm [d]")
+        used.append(d)
+    axes[0][0].legend(fontsize=7)
+    fig.suptitle("Paper Fig. 3a: the centre of mass", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out, dpi=100)
+    plt.close(fig)
+    return used
+
+
+def fig1b(rows, out):
+    cand = sorted([r for r in rows if r["lx"] == 5.0], key=lambda r: (val(r, "A"), val(r, "S")))
+    pick = []
+    for A in sorted({val(r, "A") for r in cand}):
+        g = [r for r in cand if val(r, "A") == A]
+        if g:
+            pick.append(g[len(g) // 2])
+    pick = pick[:3]
+    fig, ax = plt.subplots(1, 2, figsize=(10, 4))
+    used = []
+    for r in pick:
+        d = run_dirs(r)[0]
+        with h5py.File(os.path.join(d, "run.h5"), "r") as f:
+            z = f["/profiles/floor/z"][:]
+            phi = f["/profiles/floor/packing_fraction"][:]
+            T = f["/profiles/floor/temperature"][:]
+        lab = f"A = {val(r, 'A'):g}, S = {val(r, 'S'):g}"
+        ax[0].plot(phi, z, label=lab)
+        ax[1].semilogx(np.where(np.isfinite(T) & (T > 0), T, np.nan), z, label=lab)
+        used.append(d)
+    ax[0].set_xlabel("φ (packing fraction)"), ax[1].set_xlabel("T_g [m d²/t_g²]")
+    for a in ax:
+        a.set_ylabel("z − z_w [d] (floor frame)"), a.grid(True, alpha=0.3), a.legend(fontsize=7)
+    fig.suptitle("Paper Fig. 1b: profiles (here the 5×5 column; the paper's are at l_x = 50)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out, dpi=100)
+    plt.close(fig)
+    return used
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("sweeps", nargs="+")
+    ap.add_argument("--lfo-model", required=True)
+    ap.add_argument("--out", required=True)
+    a = ap.parse_args()
+    for s in a.sweeps:
+        if not os.path.exists(os.path.join(s, "sweep.json")):
+            sys.exit(f"paper_figures.py: {s}: not a sweep folder (no sweep.json)")
+    rows = [r for s in a.sweeps for r in fit_sweep(a.lfo_model, s)]
+    os.makedirs(a.out, exist_ok=True)
+    made = {}
+    p = os.path.join(a.out, "fig4_lfo.png"); fig4(rows, p); made[p] = [r["point"] for r in rows]
+    p = os.path.join(a.out, "fig6_models.png"); fig6(rows, p); made[p] = [r["point"] for r in rows]
+    p = os.path.join(a.out, "fig3b_spectra.png"); made[p] = fig3b(rows, p)
+    p = os.path.join(a.out, "fig3a_zcm.png"); made[p] = fig3a(rows, p)
+    p = os.path.join(a.out, "fig1b_profiles.png"); made[p] = fig1b(rows, p)
+    runs = {r["point"]: r["runs"] for r in rows}
+    with open(os.path.join(a.out, "figures.json"), "w") as f:
+        json.dump({"sweeps": a.sweeps, "figures": {os.path.basename(k): v for k, v in made.items()}, "runs_per_point": runs}, f, indent=2)
+    print(f"paper_figures.py: wrote {len(made)} figures into {a.out}")
+
+
+if __name__ == "__main__":
+    main()
