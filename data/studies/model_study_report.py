@@ -23,6 +23,7 @@ try:
     import matplotlib.pyplot as plt
 except ImportError as e:  # one line, exit 2: a missing package is bad input to this script
     sys.exit(f"model_study_report.py: {e}: install Debian's python3-numpy and python3-matplotlib, run with /usr/bin/python3")
+from lfo_results import read_spectrum
 
 GAMMA = 1.67
 # Point name -> (group, label). The main grid first, then fillings, variants, hold-outs.
@@ -151,21 +152,6 @@ def plot_omega0(rows, figdir):
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
-
-
-def read_spectrum(path):
-    raw, smooth, part = [], [], 0
-    with open(path) as f:
-        for line in f:
-            line = line.strip()
-            if not line:
-                part = 1
-                continue
-            if line.startswith("#") or line.startswith("omega"):
-                continue
-            w, _, p = map(float, line.split(","))
-            (raw if part == 0 else smooth).append((w, p))
-    return np.array(raw), np.array(smooth)
 
 
 def plot_spectrum(rows, figdir, study):

@@ -26,6 +26,7 @@ try:
     import matplotlib.pyplot as plt
 except ImportError as e:
     sys.exit(f"paper_figures.py: {e}: install Debian's python3-numpy, python3-matplotlib and python3-h5py; run with /usr/bin/python3")
+from lfo_results import read_spectrum
 
 
 def fit_sweep(lfo_model, sweep):
@@ -115,20 +116,6 @@ def fig6(rows, out):
     plt.close(fig)
 
 
-def read_spectrum(path):
-    smooth, part = [], 0
-    with open(path) as f:
-        for line in f:
-            line = line.strip()
-            if not line:
-                part = 1
-                continue
-            if part == 1 and line[0].isdigit():
-                w, _, p = map(float, line.split(","))
-                smooth.append((w, p))
-    return np.array(smooth)
-
-
 def pick_A1(rows):
     return sorted([r for r in rows if val(r, "A") == 1.0 and r["lx"] == 5.0], key=lambda r: val(r, "S"))
 
@@ -141,7 +128,7 @@ def fig3b(rows, out):
         f = r.get("spectrum_file")
         if not f or not os.path.exists(f):
             continue
-        sm = read_spectrum(f)
+        _, sm = read_spectrum(f)
         line, = ax.loglog(sm[:, 0], sm[:, 1], lw=1, label=f"S = {val(r, 'S'):g}")
         if r.get("omega0_fit") is not None:
             ax.axvline(val(r, "omega0_fit"), color=line.get_color(), ls=":", lw=0.8)

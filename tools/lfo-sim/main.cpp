@@ -416,6 +416,17 @@ std::unique_ptr<Job> resume_job(const fs::path& d) {
   return job;
 }
 
+/// A new run of `p` in `d`: the folder made and locked, cleared of an earlier run, config.toml written.
+std::unique_ptr<Job> fresh_job(const fs::path& d, const Params& p) {
+  fs::create_directories(d);
+  auto job = std::make_unique<Job>();
+  job->lock = std::make_unique<FolderLock>(d);
+  clear_run_folder(d);
+  job->params = p, job->dir = d, job->config_toml = lfo::sim::to_toml(p);
+  lfo::sim::io::write_file_atomic(d / "config.toml", job->config_toml);
+  return job;
+}
+
 /// A run folder: continue it. An ensemble folder (seed-NNNN/ members): finish every unfinished
 /// member, leave the finished ones alone.
 int cmd_resume(const std::string& dir, int threads, bool quiet, bool json) {
@@ -575,30 +586,18 @@ int cmd_sweep(const SweepOptions& o) {
       std::ifstream in(d / "config.toml");
       std::stringstream ss;
       ss << in.rdbuf();
-      if (ss.str() != toml) {
-        if (!o.force) throw BadInput("'" + d.string() + "' holds a run of another config (the base config changed?): --force redoes it");
-        auto job = std::make_unique<Job>();
-        job->lock = std::make_unique<FolderLock>(d);
-        clear_run_folder(d);
-        job->params = pl.params, job->dir = d, job->config_toml = toml;
-        lfo::sim::io::write_file_atomic(d / "config.toml", toml);
-        jobs.push_back(std::move(job));
-        continue;
-      }
-      if (finished_run(d)) {
+      const bool same = ss.str() == toml;
+      if (!same && !o.force) throw BadInput("'" + d.string() + "' holds a run of another config (the base config changed?): --force redoes it");
+      if (same && finished_run(d)) {
         ++skipped;
         continue;
       }
-      jobs.push_back(resume_job(d));  // from its checkpoint, or afresh when it never wrote one
-      continue;
+      if (same) {
+        jobs.push_back(resume_job(d));  // from its checkpoint, or afresh when it never wrote one
+        continue;
+      }
     }
-    fs::create_directories(d);
-    auto job = std::make_unique<Job>();
-    job->lock = std::make_unique<FolderLock>(d);
-    clear_run_folder(d);
-    job->params = pl.params, job->dir = d, job->config_toml = toml;
-    lfo::sim::io::write_file_atomic(d / "config.toml", toml);
-    jobs.push_back(std::move(job));
+    jobs.push_back(fresh_job(d, pl.params));
   }
   write_manifest(root, spec);
   if (!o.quiet)
