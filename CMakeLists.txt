@@ -92,3 +92,24 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/lfoConfigVersion.cm
                                  COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/lfoConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/lfoConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lfo)
+# pkg-config (lfo.pc): libmodel for analysis codes that do not use CMake. lfo's libraries are
+# static, so their dependencies are listed in Libs as the build found them (HDF5: Debian ships a
+# serial and an MPI flavour; lfo.pc names the one lfo was built with).
+set(_lfo_pc_deps "")
+foreach(_lib ${HDF5_C_LIBRARIES} ${GSL_LIBRARIES} ${FFTW3_LINK_LIBRARIES})
+  string(APPEND _lfo_pc_deps " ${_lib}")
+endforeach()
+# Relative to the .pc file, so that `cmake --install --prefix P` gives a working file anywhere.
+file(RELATIVE_PATH _lfo_pc_up /_p/${CMAKE_INSTALL_LIBDIR}/pkgconfig /_p)
+file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/lfo.pc CONTENT
+"prefix=\${pcfiledir}/${_lfo_pc_up}
+libdir=\${prefix}/${CMAKE_INSTALL_LIBDIR}
+includedir=\${prefix}/${CMAKE_INSTALL_INCLUDEDIR}
+
+Name: lfo
+Description: ${PROJECT_DESCRIPTION} (libmodel: models, spectra, ensembles)
+Version: ${PROJECT_VERSION}
+Cflags: -I\${includedir} -std=c++20
+Libs: -L\${libdir} -llfo_model $<TARGET_LINKER_FILE:SUNDIALS::cvode_shared> $<TARGET_LINKER_FILE:SUNDIALS::nvecserial_shared>${_lfo_pc_deps}
+")
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/lfo.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
