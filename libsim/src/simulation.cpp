@@ -826,6 +826,7 @@ void Simulation::process_floor(std::uint32_t i) {
   if (imp.approaching) {
     k_[i].v = si.v, w_[i] = si.w;
     stats_.energy.wall_work += w.v * imp.dp.z;  // physics.md §4.5: lab-frame work of the moving wall
+    stats_.floor_impulse += imp.dp.z;
     ++stats_.floor_collisions;
     if (elastic) ++stats_.tc_elastic;
   }
@@ -837,6 +838,7 @@ void Simulation::process_floor(std::uint32_t i) {
     if (u < u_min) {
       const double vz_new = w.v + u_min;
       stats_.energy.guard_work += 0.5 * (vz_new * vz_new - k_[i].v.z * k_[i].v.z);
+      stats_.floor_impulse += vz_new - k_[i].v.z;  // m = 1
       k_[i].v.z = vz_new;
       ++stats_.resting_guard;
     }
@@ -860,6 +862,7 @@ void Simulation::process_side_wall(std::uint32_t i, std::uint8_t face) {
   if (imp.approaching) {
     k_[i].v = si.v, w_[i] = si.w;
     stats_.energy.wall_work += w.v * imp.dp.z;
+    stats_.side_impulse += imp.dp.z;
     ++stats_.side_wall_collisions;
     if (elastic) ++stats_.tc_elastic;
   }

@@ -312,3 +312,57 @@ TEST(RunFolder, ForgedCheckpointsAreRefusedOrSafe) {
   EXPECT_EQ(refused + accepted, 400);
   EXPECT_GT(refused, 200);  // most random bytes land in indices, counts and tags: the checks see them
 }
+
+TEST(FloorStress, WallImpulsesBalanceGravityAndTheColumnsMomentum) {
+  // Newton for the whole column (physics.md §7.4 item 1: d/dt ∫ρw dz = P_b − gM/η): between two
+  // times, the change of the total vertical momentum equals the floor's impulse plus the side
+  // walls' minus N g Δt. Pair collisions conserve momentum exactly, so this holds to round-off
+  // (1e-9 of the impulse, which sums ~10⁵ terms of order 1).
+  const Params p = default_config(std::vector<std::string>{"run.periods=200", "run.transient_periods=10"});
+  Simulation sim(p);
+  sim.advance_to(20.0);
+  auto momentum = [&] {
+    double s = 0;
+    for (std::size_t i = 0; i < sim.size(); ++i) s += sim.velocity(i).z;
+    return s;
+  };
+  const double p0 = momentum(), f0 = sim.statistics().floor_impulse, s0 = sim.statistics().side_impulse;
+  sim.advance_to(60.0);
+  const double dp = momentum() - p0, df = sim.statistics().floor_impulse - f0, ds = sim.statistics().side_impulse - s0;
+  const double weight = static_cast<double>(sim.size()) * p.gravity.g * 40.0;
+  EXPECT_NEAR(dp, df + ds - weight, 1e-9 * (std::fabs(df) + weight));
+  EXPECT_GT(df, 0.9 * weight);  // the floor carries the column (the side walls' friction a little)
+}
+
+TEST(FloorStress, RecordedSeriesAveragesToTheWeightPerArea) {
+  // /series/floor_stress + /series/side_wall_stress, averaged over the window, is the weight per
+  // base area N g/(l_x l_y) = 12, up to the column's momentum change over the window,
+  // N Δv_cm/(η t_w) ≲ 300 · 2/(25 · 63) ≈ 0.4 (3%).
+  const Params p = default_config(std::vector<std::string>{"run.periods=200", "run.transient_periods=20"});
+  Simulation sim(p);
+  observe::Recorder rec(p);
+  sim.on_sample([&rec](const Simulation& s) { rec.sample(s); });
+  sim.run();
+  const fs::path dir = fs::path(LFO_BINARY_DIR) / "tests" / "floor_stress";
+  fs::create_directories(dir);
+  io::write_outputs(dir, sim, rec, 0.0, to_toml(p));
+  const hid_t file = H5Fopen((dir / "run.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  auto read = [&](const char* name) {
+    const hid_t ds = H5Dopen2(file, name, H5P_DEFAULT);
+    const hid_t sp = H5Dget_space(ds);
+    hsize_t n = 0;
+    H5Sget_simple_extent_dims(sp, &n, nullptr);
+    std::vector<double> v(n);
+    H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+    H5Sclose(sp), H5Dclose(ds);
+    return v;
+  };
+  const auto floor = read("/series/floor_stress"), side = read("/series/side_wall_stress");
+  H5Fclose(file);
+  ASSERT_EQ(floor.size(), rec.z_cm().size() - 1);
+  double m = 0;
+  for (std::size_t k = 0; k < floor.size(); ++k) m += (floor[k] + side[k]) / static_cast<double>(floor.size());
+  EXPECT_NEAR(m / 12.0, 1.0, 0.03);
+  std::printf("[figure] floor stress: <sigma_b + side> = %.4f (N g/eta = 12)\n", m);
+}

@@ -206,6 +206,19 @@ std::string write_hdf5(const std::filesystem::path& dest, const Simulation& sim,
     dataset(g, "time", rec.time(), {k}, "t_g", "sample times (after the transient)");
     dataset(g, "z_cm", rec.z_cm(), {k}, "d", "centre of mass height, lab frame (mean floor at z = 0)");
     dataset(g, "wall_z", rec.wall_z(), {k}, "d", "floor position z_w(t)");
+    // The bottom stress σ_b (physics.md §7.1): the floor's momentum transfer per area and time
+    // over each sample interval, (I_k − I_{k−1})/(l_x l_y Δt), at the interval's end t_k, k ≥ 1.
+    std::vector<double> sigma, sigma_side;
+    for (std::size_t m = 1; m < rec.floor_impulse().size(); ++m) {
+      const double dt = rec.time()[m] - rec.time()[m - 1];
+      sigma.push_back((rec.floor_impulse()[m] - rec.floor_impulse()[m - 1]) / (area * dt));
+      sigma_side.push_back((rec.side_impulse()[m] - rec.side_impulse()[m - 1]) / (area * dt));
+    }
+    dataset(g, "floor_impulse", rec.floor_impulse(), {k}, "m d/t_g", "vertical momentum given by the floor since t = 0");
+    dataset(g, "floor_stress", sigma, {k > 0 ? k - 1 : 0}, "m/(d t_g^2)",
+            "sigma_b: floor impulse per base area per time over (t_{k-1}, t_k], k = 1 ... K-1 (physics.md 7.1)");
+    dataset(g, "side_wall_stress", sigma_side, {k > 0 ? k - 1 : 0}, "m/(d t_g^2)",
+            "vertical impulse of the side walls (friction) per base area per time over (t_{k-1}, t_k]");
     dataset(g, "n_below", rec.n_below(), {k}, "particles", "particles with z < z_cm (for rho_g, physics.md 6.6)");
     const hsize_t G = rec.g_free().size();
     dataset(g, "n_solid", rec.n_solid(), {k, G}, "particles",

@@ -100,6 +100,8 @@ void Recorder::sample(const Simulation& sim) {
   time_.push_back(t);
   zcm_.push_back(zcm);
   wall_.push_back(w.z);
+  floor_imp_.push_back(sim.statistics().floor_impulse);
+  side_imp_.push_back(sim.statistics().side_impulse);
   if (p_.derived.period > 0) {
     const double cycles = t / p_.derived.period;
     if (std::fabs(cycles - std::floor(cycles) - 0.25) < 1e-6) strobe_.push_back(static_cast<std::int64_t>(time_.size()) - 1);
@@ -196,6 +198,8 @@ void Recorder::save(io::BlobWriter& w) const {
   w.put(time_);
   w.put(zcm_);
   w.put(wall_);
+  w.put(floor_imp_);
+  w.put(side_imp_);
   w.put(n_below_);
   w.put(n_solid_);
   w.put(g_free_);
@@ -212,6 +216,8 @@ void Recorder::restore(io::BlobReader& r) {
   r.get(time_);
   r.get(zcm_);
   r.get(wall_);
+  r.get(floor_imp_);
+  r.get(side_imp_);
   r.get(n_below_);
   r.get(n_solid_);
   r.get(g_free_);
@@ -223,7 +229,7 @@ void Recorder::restore(io::BlobReader& r) {
   r.get(field_);
   r.get(snap_k_);
   const std::size_t K = time_.size();
-  bool ok = zcm_.size() == K && wall_.size() == K && n_below_.size() == K && n_solid_.size() == K * g_free_.size() &&
+  bool ok = zcm_.size() == K && wall_.size() == K && floor_imp_.size() == K && side_imp_.size() == K && n_below_.size() == K && n_solid_.size() == K * g_free_.size() &&
             g_free_ == p_.output.g_free && K <= static_cast<std::size_t>(p_.derived.samples) && field_samples_ >= 0 &&
             snap_k_ >= 0 && field_.size() % static_cast<std::size_t>(std::max(fnx_, 1)) == 0;
   for (std::int64_t s : strobe_) ok = ok && s >= 0 && static_cast<std::size_t>(s) < std::max<std::size_t>(K, 1);

@@ -69,6 +69,10 @@ struct Statistics {
   std::uint64_t sine_iterations = 0;   ///< conservative-advancement steps of the sine floor search
   double max_overlap = 0.0;            ///< largest overlap seen at a collision [d]
   EnergyBudget energy;
+  /// Vertical momentum the walls gave the particles since t = 0 [m d/t_g]: the floor's (its
+  /// collisions and resting guard) and the side walls' (friction of the moving box). Their rate,
+  /// per base area, is the bottom stress σ_b(t) of physics.md §7.1 (observe/: /series/floor_stress).
+  double floor_impulse = 0.0, side_impulse = 0.0;
 
   // Measured window (after the transient).
   std::uint64_t window_pair_collisions = 0;

@@ -23,7 +23,7 @@ class CheckpointError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-inline constexpr std::uint32_t kCheckpointVersion = 6;
+inline constexpr std::uint32_t kCheckpointVersion = 7;  // 7: the walls' impulses (Statistics, Recorder)
 
 /// Writes run.h5, the CSV profiles and summary.json into `dir`.
 void write_outputs(const std::filesystem::path& dir, const Simulation& sim, const observe::Recorder& rec,

@@ -70,6 +70,9 @@ class Recorder {
   // Series, one entry per sample.
   const std::vector<double>& time() const { return time_; }
   const std::vector<double>& z_cm() const { return zcm_; }
+  /// Cumulative vertical impulse of the floor and of the side walls at each sample [m d/t_g].
+  const std::vector<double>& floor_impulse() const { return floor_imp_; }
+  const std::vector<double>& side_impulse() const { return side_imp_; }
   const std::vector<double>& wall_z() const { return wall_; }
   const std::vector<std::int32_t>& n_below() const { return n_below_; }
   /// Particles with z_cm < z ≤ z_top, per sample, for g_free[g]: entry [k * G + g].
@@ -98,7 +101,7 @@ class Recorder {
   Params p_;
   std::filesystem::path snap_dir_;
   double inertia_;
-  std::vector<double> time_, zcm_, wall_;
+  std::vector<double> time_, zcm_, wall_, floor_imp_, side_imp_;
   std::vector<std::int32_t> n_below_, n_solid_;
   std::vector<double> g_free_;
   std::vector<std::int64_t> strobe_;
