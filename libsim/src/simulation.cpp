@@ -429,8 +429,20 @@ void Simulation::validate_restored(const std::vector<double>& times) const {
         (has_floor_ && k.r.z < -params_.drive.amplitude + 0.5 - 1e-6))
       bad("particle " + std::to_string(i) + " lies outside the box");
   }
-  for (std::int32_t h : head_)
-    if (!cell_link(h)) bad("a cell's head");
+  // The cells' linked lists: every particle in exactly one list, the one of its own cell, with
+  // consistent back links (a forged cycle would loop the neighbour search forever).
+  std::vector<char> listed(n, 0);
+  std::size_t visited = 0;
+  for (std::size_t c = 0; c < head_.size(); ++c) {
+    if (!cell_link(head_[c])) bad("a cell's head");
+    std::int32_t prev = -1;
+    for (std::int32_t j = head_[c]; j >= 0; prev = j, j = next_[static_cast<std::size_t>(j)]) {
+      const auto u = static_cast<std::size_t>(j);
+      if (listed[u]++ || ++visited > n || prev_[u] != prev || cell_index(cx_[u], cy_[u], cz_[u]) != c)
+        bad("the cell lists (particle " + std::to_string(j) + ")");
+    }
+  }
+  if (visited != n) bad("the cell lists hold " + std::to_string(visited) + " of " + std::to_string(n) + " particles");
   for (std::size_t s = 0; s < n + kGlobalSlots; ++s)
     if (std::isnan(times[s]) || times[s] < now_ - 1e-9 * (1.0 + now_)) bad("an event time before the clock");
 }

@@ -23,10 +23,11 @@ double slab_volume(double zc, double z1, double z2) {
 }  // namespace
 
 ProfileBin& Profile::at(std::int64_t k) {
-  // 2^26 bins (≥ 67000 d at the smallest bin): beyond that a height is a broken state, not physics.
-  constexpr std::int64_t kMaxBins = std::int64_t{1} << 26;
+  // 2^20 bins (≥ 1000 d at the smallest bin, 262000 d at the default 0.25 d; ~100 MB): beyond
+  // that a height is a broken state, not physics.
+  constexpr std::int64_t kMaxBins = std::int64_t{1} << 20;
   if (!bins_.empty() && (k < first_ + static_cast<std::int64_t>(bins_.size()) - kMaxBins || k >= first_ + kMaxBins))
-    throw std::runtime_error("a profile would need more than 2^26 bins (a particle at " + std::to_string(origin_ + static_cast<double>(k) * bin_) +
+    throw std::runtime_error("a profile would need more than 2^20 bins (a particle at " + std::to_string(origin_ + static_cast<double>(k) * bin_) +
                              " d): the state is broken");
   if (bins_.empty()) {
     first_ = k;
