@@ -5,6 +5,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <tuple>
 #include <numbers>
 #include <random>
 #include <stdexcept>
@@ -341,11 +342,13 @@ EnsembleAnalysis analyse_ensemble(const std::vector<const RunData*>& runs, const
 }
 
 std::vector<PowerLawRow> power_laws(const std::vector<EnsembleAnalysis>& ensembles) {
-  std::map<double, std::vector<const EnsembleAnalysis*>> by_A;
+  // One law per amplitude and box (a width sweep at one A must not mix its widths).
+  std::map<std::tuple<double, double, double>, std::vector<const EnsembleAnalysis*>> by_A;
   for (const auto& e : ensembles)
-    if (e.S > 0 && std::isfinite(e.value("omega0_fft"))) by_A[e.A].push_back(&e);
+    if (e.S > 0 && std::isfinite(e.value("omega0_fft"))) by_A[{e.A, e.lx, e.ly}].push_back(&e);
   std::vector<PowerLawRow> rows;
-  for (const auto& [A, es] : by_A) {
+  for (const auto& [box, es] : by_A) {
+    const double A = std::get<0>(box);
     struct Series {
       const char* name;
       const char* unit;
@@ -372,7 +375,7 @@ std::vector<PowerLawRow> power_laws(const std::vector<EnsembleAnalysis>& ensembl
       std::map<double, int> distinct;
       for (double v : x) ++distinct[v];
       if (distinct.size() < 3) continue;
-      rows.push_back({A, s.name, s.unit, fit_power_law(x, y, weighted ? sig : std::vector<double>{})});
+      rows.push_back({A, std::get<1>(box), std::get<2>(box), s.name, s.unit, fit_power_law(x, y, weighted ? sig : std::vector<double>{})});
     }
   }
   return rows;

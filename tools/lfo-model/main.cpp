@@ -177,7 +177,7 @@ int cmd_fit(const std::vector<std::string>& given, FitOptions o) {
   }
   nlohmann::json laws = nlohmann::json::array();
   for (const PowerLawRow& l : power_laws(ensembles))
-    laws.push_back({{"A", l.A}, {"quantity", l.quantity}, {"unit", l.unit}, {"prefactor", l.law.a}, {"exponent", l.law.b},
+    laws.push_back({{"A", l.A}, {"lx", l.lx}, {"ly", l.ly}, {"quantity", l.quantity}, {"unit", l.unit}, {"prefactor", l.law.a}, {"exponent", l.law.b},
                     {"exponent_low", l.law.b_low}, {"exponent_high", l.law.b_high}, {"confidence", l.law.level},
                     {"r2", l.law.r2}, {"points", l.law.points}});
   if (o.json) {
@@ -241,7 +241,8 @@ int cmd_fit(const std::vector<std::string>& given, FitOptions o) {
     if (!g["spectrum_file"].is_null()) std::cout << "  spectrum: " << g["spectrum_file"].get<std::string>() << "\n";
   }
   for (const auto& l : laws)
-    std::cout << "power law (A = " << fmt(l["A"].get<double>()) << "): " << l["quantity"].get<std::string>() << " = "
+    std::cout << "power law (A = " << fmt(l["A"].get<double>()) << ", " << fmt(l["lx"].get<double>()) << " x "
+              << fmt(l["ly"].get<double>()) << "): " << l["quantity"].get<std::string>() << " = "
               << fmt(l["prefactor"].get<double>()) << " S^" << fmt(l["exponent"].get<double>()) << " ["
               << fmt(l["exponent_low"].get<double>()) << ", " << fmt(l["exponent_high"].get<double>()) << "] (95%), unit "
               << l["unit"].get<std::string>() << "\n";

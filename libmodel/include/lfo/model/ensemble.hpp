@@ -89,11 +89,11 @@ std::vector<std::vector<std::size_t>> group_ensembles(const std::vector<RunData>
 /// different keys, or a spectrum too short for its drive.
 EnsembleAnalysis analyse_ensemble(const std::vector<const RunData*>& runs, const EnsembleOptions& opt = {});
 
-/// Power laws y = a S^b across ensembles of one amplitude (≥ 3 values of S), weighted by the
+/// Power laws y = a S^b across ensembles of one amplitude and box (≥ 3 values of S), weighted by the
 /// errors where every point has one: ω₀ from the argmax and the fit in rad/t_g and per drive
 /// period (ω₀ T = 2π ω₀/ω, rad per period), and A₀ in d.
 struct PowerLawRow {
-  double A = 0;
+  double A = 0, lx = 0, ly = 0;
   std::string quantity, unit;
   PowerLaw law;
 };
