@@ -82,8 +82,8 @@ Scalars compute(const Context& c, const std::vector<std::size_t>& members, Ensem
   Scalars out;
   // ω₀ three ways (physics.md §6.2 [PROPOSAL for the fits]).
   const Spectrum avg = average(specs);
-  const LfoPeak peak = find_peak(avg, r0.omega);
-  const OscillatorFit fit = fit_oscillator_spectrum(avg, r0.omega, c.opt.fit);
+  const LfoPeak peak = find_peak(avg, r0.omega, 30, c.opt.fit);
+  const OscillatorFit& fit = peak.fit;
   const double w_fit = fit.ok ? fit.peak : kNaN;
   AcfFit acf;
   Autocovariance acov;
@@ -289,9 +289,9 @@ EnsembleAnalysis analyse_ensemble(const std::vector<const RunData*>& runs, const
   {
     std::vector<const Spectrum*> all;
     for (const auto& p : pieces) all.push_back(&p.spectrum);
-    const Spectrum avg = average(all);
-    const OscillatorFit f = fit_oscillator_spectrum(avg, r0.omega, opt.fit);
-    const double w = f.ok ? f.peak : find_peak(avg, r0.omega).omega0;
+    const LfoPeak pk = find_peak(average(all), r0.omega, 30, opt.fit);
+    const OscillatorFit& f = pk.fit;
+    const double w = f.ok ? f.peak : pk.omega0;
     const double tau = f.ok ? 2.0 / f.gamma : 4.0 / w;
     const double reach = 1.5 * std::max(4.0 * tau, 2.0 * 2.0 * std::numbers::pi / w);
     const std::size_t K = r0.z_cm.values.size();

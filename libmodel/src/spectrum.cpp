@@ -128,7 +128,7 @@ std::size_t window_argmax(const Smoothed& sm, const LfoWindow& w) {
   return best;
 }
 
-LfoPeak find_peak(const Spectrum& s, double omega_drive, int bins_per_decade) {
+LfoPeak find_peak(const Spectrum& s, double omega_drive, int bins_per_decade, const OscillatorFitOptions& fit_options) {
   const LfoWindow win = lfo_window(s, omega_drive);
   const Smoothed sm = log_bin(s, omega_drive, bins_per_decade);
   const double lo = win.lo;
@@ -156,7 +156,8 @@ LfoPeak find_peak(const Spectrum& s, double omega_drive, int bins_per_decade) {
     peak.plateau_slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
     peak.plateau_ok = std::fabs(peak.plateau_slope) < 0.3;
   }
-  const OscillatorFit fit = fit_oscillator_spectrum(s, omega_drive);
+  const OscillatorFit fit = fit_oscillator_spectrum(s, omega_drive, fit_options);
+  peak.fit = fit;
   peak.fit_omega_n = fit.omega_n, peak.fit_gamma = fit.gamma, peak.fit_PL = fit.PL;
   peak.fit_peak = fit.peak;
   peak.fit_ok = fit.ok;

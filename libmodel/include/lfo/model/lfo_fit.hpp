@@ -22,24 +22,7 @@
 
 namespace lfo::model {
 
-/// Options of the spectral fit [PROPOSAL].
-struct OscillatorFitOptions {
-  /// The fit uses the raw DFT bins of the peak region: the contiguous range around the smoothed
-  /// spectrum's maximum where the smoothed PSD stays ≥ `window_fraction` × its maximum, clipped
-  /// to the LFO window [10 Δω, ω/2]. The LFO's high-frequency side falls faster than ω⁻⁴ and its
-  /// low-frequency side carries more than the oscillator's plateau, so a fit over the whole
-  /// window is pulled off the peak; the peak region is where the oscillator describes the data.
-  double window_fraction = 0.25;
-};
-
-struct OscillatorFit {
-  double omega_n = 0, gamma = 0, PL = 0;  ///< fitted parameters [rad/t_g, rad/t_g, d² t_g]
-  double peak = 0;                        ///< √(ω_n² − γ²/2) [rad/t_g]
-  double Q = 0;                           ///< ω_n/γ
-  double window_lo = 0, window_hi = 0;    ///< the fitted range [rad/t_g]
-  std::size_t points = 0;                 ///< DFT bins fitted
-  bool ok = false;                        ///< converged, underdamped (a peak exists), finite
-};
+// OscillatorFitOptions and OscillatorFit: spectrum.hpp (find_peak carries the fit).
 
 /// Least squares of log P over the raw DFT bins of the peak region (GSL trust region). The
 /// bins of an ensemble average P̄ are χ²-distributed around the true PSD, so log P̄ scatters with

@@ -59,6 +59,25 @@ LfoWindow lfo_window(const Spectrum& s, double omega_drive);
 /// holds none (the series is too short for the drive).
 std::size_t window_argmax(const Smoothed& sm, const LfoWindow& w);
 
+/// Options of the spectral fit [PROPOSAL].
+struct OscillatorFitOptions {
+  /// The fit uses the raw DFT bins of the peak region: the contiguous range around the smoothed
+  /// spectrum's maximum where the smoothed PSD stays ≥ `window_fraction` × its maximum, clipped
+  /// to the LFO window [10 Δω, ω/2]. The LFO's high-frequency side falls faster than ω⁻⁴ and its
+  /// low-frequency side carries more than the oscillator's plateau, so a fit over the whole
+  /// window is pulled off the peak; the peak region is where the oscillator describes the data.
+  double window_fraction = 0.25;
+};
+
+struct OscillatorFit {
+  double omega_n = 0, gamma = 0, PL = 0;  ///< fitted parameters [rad/t_g, rad/t_g, d² t_g]
+  double peak = 0;                        ///< √(ω_n² − γ²/2) [rad/t_g]
+  double Q = 0;                           ///< ω_n/γ
+  double window_lo = 0, window_hi = 0;    ///< the fitted range [rad/t_g]
+  std::size_t points = 0;                 ///< DFT bins fitted
+  bool ok = false;                        ///< converged, underdamped (a peak exists), finite
+};
+
 /// The broad LFO peak (physics.md §6.2, §6.3, §6.4).
 struct LfoPeak {
   double omega0 = 0.0;       ///< ω₀ at the maximum of the smoothed spectrum in [10 Δω, 0.5 ω] [rad/t_g]
@@ -74,11 +93,12 @@ struct LfoPeak {
   double fit_omega_n = 0.0, fit_gamma = 0.0, fit_PL = 0.0;
   double fit_peak = 0.0;     ///< sqrt(ω_n² − γ²/2), the fitted peak [rad/t_g]
   bool fit_ok = false;
+  OscillatorFit fit;         ///< the whole fit (fit_* above are its fields, kept for earlier users)
 };
 
 /// Finds the LFO peak of a spectrum driven at omega_drive (rad/t_g). Throws InputError when the
 /// window [10 Δω, 0.5 ω] holds no smoothed point.
-LfoPeak find_peak(const Spectrum& s, double omega_drive, int bins_per_decade = 30);
+LfoPeak find_peak(const Spectrum& s, double omega_drive, int bins_per_decade = 30, const OscillatorFitOptions& fit = {});
 
 /// Population standard deviation (A₀ = σ(z_cm), physics.md §6.4) and mean.
 double mean(const std::vector<double>& x);
