@@ -8,6 +8,7 @@ add_library(lfo_model
   src/lfo_fit.cpp
   src/models.cpp
   src/ode.cpp
+  src/phase.cpp
   src/run_data.cpp
   src/spectrum.cpp
   src/twophase.cpp

@@ -17,12 +17,13 @@ add_library(lfo_sim
   src/io/summary.cpp
   src/io/run_folder.cpp
   src/observe/recorder.cpp
+  src/observe/phase_observer.cpp
 )
 add_library(lfo::sim ALIAS lfo_sim)
 set_target_properties(lfo_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME lfo_sim)
 target_include_directories(lfo_sim
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-  PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_features(lfo_sim PUBLIC cxx_std_20)
 target_link_libraries(lfo_sim
   PUBLIC nlohmann_json::nlohmann_json

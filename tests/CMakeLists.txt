@@ -21,6 +21,7 @@ lfo_add_test(test_sim_lattice SOURCES sim/test_lattice.cpp LIBS lfo::sim)
 lfo_add_test(test_model_models SOURCES model/test_models.cpp LIBS lfo::model)
 lfo_add_test(test_model_spectrum SOURCES model/test_spectrum.cpp LIBS lfo::model)
 lfo_add_test(test_model_ensemble SOURCES model/test_ensemble.cpp LIBS lfo::model)
+lfo_add_test(test_model_phase SOURCES model/test_phase.cpp LIBS lfo::model)
 lfo_add_test(test_model_ode SOURCES model/test_ode.cpp LIBS lfo::model Boost::headers)
 
 # The command-line tools: exit codes and one-line errors.
@@ -48,6 +49,8 @@ if(LFO_BUILD_TOOLS)
   add_test(NAME cli.sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep.sh $<TARGET_FILE:lfo-sim> $<TARGET_FILE:lfo-model>
            ${CMAKE_CURRENT_BINARY_DIR}/sweep_work)
   set_tests_properties(cli.sweep PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
+  add_test(NAME cli.walk COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/walk.sh $<TARGET_FILE:lfo-sim> ${CMAKE_CURRENT_BINARY_DIR}/walk_work)
+  set_tests_properties(cli.walk PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
   add_test(NAME cli.figures COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/figures.sh $<TARGET_FILE:lfo-sim> $<TARGET_FILE:lfo-model>
            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/figures_work)
   set_tests_properties(cli.figures PROPERTIES TIMEOUT 180)

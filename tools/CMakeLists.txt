@@ -1,6 +1,6 @@
 # Command-line tools: thin layers that parse arguments, call the libraries and print.
 add_executable(lfo-sim lfo-sim/main.cpp lfo-sim/sweep_spec.cpp)
-target_link_libraries(lfo-sim PRIVATE lfo::sim CLI11::CLI11 nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus Threads::Threads
+target_link_libraries(lfo-sim PRIVATE lfo::sim lfo::model CLI11::CLI11 nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus Threads::Threads
                       lfo_warnings lfo_version)
 install(TARGETS lfo-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 

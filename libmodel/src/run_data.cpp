@@ -81,6 +81,38 @@ std::string read_string_attr(hid_t file, const char* name) {
   return out;
 }
 
+/// /phase, the floor-frame φ profile and the stroboscopic kinetic energy (docs/file-formats.md).
+void read_phase(hid_t file, const std::string& where, RunData& r) {
+  PhaseData& d = r.phase;
+  d.lx = r.lx, d.ly = r.ly;
+  d.phi_floor.centre = read_doubles(file, "/profiles/floor/z", where);
+  d.phi_floor.value = read_doubles(file, "/profiles/floor/packing_fraction", where);
+  d.phi_floor.bin = d.phi_floor.centre.size() > 1 ? d.phi_floor.centre[1] - d.phi_floor.centre[0] : 0.0;
+  d.phi_bot = read_doubles(file, "/phase/phi_bot", where);
+  const std::vector<double> x = read_doubles(file, "/phase/x", where), z = read_doubles(file, "/phase/z", where);
+  d.nx = x.size(), d.rows = z.size();
+  d.bin = x.size() > 1 ? x[1] - x[0] : (x.empty() ? 1.0 : 2.0 * x[0]);
+  d.window_samples = read_doubles(file, "/phase/window_samples", where);
+  d.density = read_doubles(file, "/phase/number_density", where);
+  d.vx = read_doubles(file, "/phase/velocity_x", where);
+  d.vy = read_doubles(file, "/phase/velocity_y", where);
+  d.vz = read_doubles(file, "/phase/velocity_z", where);
+  d.temperature = read_doubles(file, "/phase/temperature", where);
+  d.bed_height = read_doubles(file, "/phase/bed_height", where);
+  const std::vector<double> ke = read_doubles(file, "/series/kinetic_energy", where);
+  const std::vector<double> strobe = read_doubles(file, "/series/stroboscopic_index", where);
+  const std::size_t plane = d.rows * d.nx, W = d.window_samples.size();
+  if (d.density.size() != W * plane || d.vx.size() != W * plane || d.vy.size() != W * plane || d.vz.size() != W * plane ||
+      d.temperature.size() != W * plane || d.phi_floor.centre.size() != d.phi_floor.value.size() ||
+      (d.nx > 0 && d.bed_height.size() != strobe.size() * d.nx))
+    throw InputError(where + ": malformed run file: the /phase arrays do not fit together");
+  for (double s : strobe) {
+    if (!(s >= 0) || s >= static_cast<double>(ke.size())) throw InputError(where + ": malformed run file: a stroboscopic index is out of range");
+    d.strobe_kinetic.push_back(ke[static_cast<std::size_t>(s)]);
+  }
+  d.present = true;
+}
+
 }  // namespace
 
 TwoPhaseInput RunData::two_phase_input() const {
@@ -157,6 +189,7 @@ RunData read_run(const std::filesystem::path& dir) {
   r.centred.centre = read_doubles(f.id, "/profiles/centred/zeta", where);
   r.centred.value = read_doubles(f.id, "/profiles/centred/number_density", where);
   r.centred.bin = r.centred.centre.size() > 1 ? r.centred.centre[1] - r.centred.centre[0] : 0.0;
+  if (H5Lexists(f.id, "phase", H5P_DEFAULT) > 0) read_phase(f.id, where, r);
   for (std::size_t k = 0; k < K; ++k)
     if (!std::isfinite(r.z_cm.values[k])) throw InputError(where + ": z_cm[" + std::to_string(k) + "] is NaN or infinite");
   if (!(r.n > 0) || !(r.lx > 0) || !(r.ly > 0)) throw InputError(where + ": n, lx, ly must be > 0");

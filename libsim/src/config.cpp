@@ -30,11 +30,11 @@ constexpr std::string_view kKeys[] = {
     "wall_collision.friction", "wall_collision.tc", "wall_collision.tc_tangential",
     "gravity.g",
     "init.kind", "init.spacing", "init.perturbation", "init.temperature",
-    "init.rotational_temperature", "init.z0", "init.seed",
+    "init.rotational_temperature", "init.z0", "init.seed", "init.continue_from",
     "run.periods", "run.transient_periods", "run.duration", "run.transient",
     "run.sample_interval", "run.checkpoint_interval",
     "output.profile_bin", "output.snapshot_interval", "output.fields", "output.field_bin", "output.field_window",
-    "output.g_free",
+    "output.g_free", "output.phase", "output.phase_window",
     "engine.resting_guard", "engine.cell_size", "engine.neighbours", "engine.neighbour_shell",
     "engine.check_invariants"};
 
@@ -205,6 +205,17 @@ class Reader {
     return n->value<bool>().value();
   }
 
+  /// A one-line string of at most 4096 characters (paths).
+  std::string text(std::string_view full, const std::string& def) const {
+    const toml::node* n = node(full);
+    if (!n) return def;
+    if (!n->is_string()) fail(std::string(full) + " must be a string, got " + show(*n));
+    const std::string s = *n->value<std::string>();
+    if (s.size() > 4096 || s.find_first_of(std::string("\n\r\0", 3)) != std::string::npos)
+      fail(std::string(full) + ": allowed one line of at most 4096 characters");
+    return s;
+  }
+
   template <class E, std::size_t K>
   E choice(std::string_view full, E def, const std::array<std::pair<std::string_view, E>, K>& opts) const {
     const toml::node* n = node(full);
@@ -243,7 +254,7 @@ constexpr std::array<std::pair<std::string_view, DriveShape>, 3> kShape = {
     {{"biparabolic", DriveShape::biparabolic}, {"sine", DriveShape::sine}, {"none", DriveShape::none}}};
 constexpr std::array<std::pair<std::string_view, TcTangential>, 3> kTcTan = {
     {{"smooth", TcTangential::smooth}, {"rough_elastic", TcTangential::rough_elastic}, {"keep", TcTangential::keep}}};
-constexpr std::array<std::pair<std::string_view, InitKind>, 1> kInit = {{{"lattice", InitKind::lattice}}};
+constexpr std::array<std::pair<std::string_view, InitKind>, 2> kInit = {{{"lattice", InitKind::lattice}, {"continue", InitKind::continue_run}}};
 constexpr std::array<std::pair<std::string_view, NeighbourSearch>, 2> kNeighbours = {
     {{"lists", NeighbourSearch::lists}, {"cells", NeighbourSearch::cells}}};
 
@@ -396,6 +407,11 @@ Params parse_config(std::string_view toml_text, std::span<const std::string> ove
   p.init.rotational_temperature = r.number("init.rotational_temperature", 0.0, 0.0, kInf, false, true);
   if (r.has("init.z0")) p.init.z0 = r.number("init.z0", 0.0, -kInf, kInf, true, true);
   p.init.seed = static_cast<std::uint64_t>(r.integer("init.seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
+  p.init.continue_from = r.text("init.continue_from", "");
+  if (p.init.kind == InitKind::continue_run && p.init.continue_from.empty())
+    r.fail("init.kind = \"continue\" needs init.continue_from = \"RUN_DIR\" (a finished run folder, whose final state it starts from)");
+  if (p.init.kind != InitKind::continue_run && !p.init.continue_from.empty())
+    r.fail("init.continue_from is given but init.kind is not \"continue\": allowed only with init.kind = \"continue\"");
 
   // [run]: lengths in drive periods (driven) or in t_g
   const bool by_periods = r.has("run.periods") || r.has("run.transient_periods");
@@ -433,6 +449,10 @@ Params parse_config(std::string_view toml_text, std::span<const std::string> ove
   p.output.field_bin = r.number("output.field_bin", 1.0, 1e-2, 1e3);
   p.output.field_window = r.number("output.field_window", 0.0, 0.0, kInf, false, true);
   p.output.g_free = r.numbers("output.g_free", {1.0, 0.75, 1.5}, 0.0, kInf, true, 1, 8);
+  p.output.phase = r.boolean("output.phase", true);
+  // Default 100 (T or t_g), or longer where a run has samples further apart or more than 65536
+  // such windows; a value given is checked in resolve().
+  p.output.phase_window = r.number("output.phase_window", std::max({100.0, p.run.sample_interval, p.run.duration / 65536.0}), 0.0, kInf, true, true);
 
   // [engine]
   p.engine.resting_guard = r.boolean("engine.resting_guard", true);
@@ -505,6 +525,7 @@ void visit_config(const Params& p, const ConfigVisitor& f) {
   f("init", "rotational_temperature", p.init.rotational_temperature);
   if (p.init.z0) f("init", "z0", *p.init.z0);
   f("init", "seed", static_cast<std::int64_t>(p.init.seed));
+  if (p.init.kind == InitKind::continue_run) f("init", "continue_from", ConfigValue{p.init.continue_from});
   f("run", periods ? "periods" : "duration", p.run.duration);
   f("run", periods ? "transient_periods" : "transient", p.run.transient);
   f("run", "sample_interval", p.run.sample_interval);
@@ -515,6 +536,8 @@ void visit_config(const Params& p, const ConfigVisitor& f) {
   f("output", "field_bin", p.output.field_bin);
   f("output", "field_window", p.output.field_window);
   f("output", "g_free", p.output.g_free);
+  f("output", "phase", p.output.phase);
+  f("output", "phase_window", p.output.phase_window);
   f("engine", "resting_guard", p.engine.resting_guard);
   f("engine", "cell_size", p.engine.cell_size);
   f("engine", "neighbours", str(p.engine.neighbours));
@@ -605,6 +628,7 @@ nlohmann::json derived_json(const Params& p) {
   j["checkpoint_interval"] = d.checkpoint_interval;
   j["snapshot_interval"] = d.snapshot_interval;
   j["field_window"] = d.field_window;
+  j["phase_window"] = d.phase_window;
   j["samples"] = d.samples;
   j["memory_bytes"] = d.memory_bytes;
   return j;

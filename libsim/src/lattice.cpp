@@ -2,13 +2,12 @@
 
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "lfo/sim/rng.hpp"
 
 namespace lfo::sim {
 namespace {
-
-constexpr double kRadius = 0.5;  // a = d/2
 
 /// Sites across one side: walls keep every site `margin` inside [a, l − a]; periodic sides
 /// spread floor(l/spacing) sites evenly.
@@ -47,6 +46,8 @@ LatticeShape lattice_shape(const Params& p) {
 }
 
 ParticleStates initial_state(const Params& p) {
+  if (p.init.kind == InitKind::continue_run)
+    throw std::invalid_argument("initial_state: init.kind = \"continue\" starts from a run's final state (io::starting_state)");
   const LatticeShape s = lattice_shape(p);
   const std::int64_t n = p.derived.n;
   const std::int64_t per_layer = s.nx * s.ny;

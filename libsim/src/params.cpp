@@ -151,6 +151,11 @@ void resolve(Params& p) {
   d.checkpoint_interval = p.run.checkpoint_interval * d.time_unit;
   d.snapshot_interval = p.output.snapshot_interval * d.time_unit;
   d.field_window = p.output.field_window * d.time_unit;
+  d.phase_window = p.output.phase_window * d.time_unit;
+  // The phase observer's windows: at least one sample each, at most 65536 of them.
+  if (const double lo = std::max(p.run.sample_interval, p.run.duration / 65536.0); p.output.phase && p.output.phase_window < lo)
+    fail("output.phase_window = " + num(p.output.phase_window) + " is out of range: allowed ≥ " + num(lo) +
+         " (run.sample_interval, and the measured window / 65536), in the run's unit");
   if (p.run.sample_interval > p.run.duration)
     fail("run.sample_interval = " + num(p.run.sample_interval) + " is out of range: allowed ≤ the measured window (" +
          num(p.run.duration) + ")");
@@ -170,7 +175,7 @@ void resolve(Params& p) {
   // (docs/performance.md) rounded up to 512 for lists and calendar, and the recorded series —
   // z_cm, wall_z, time, n_below and one n_solid per g_free, 8 B each per sample — held three times
   // while a checkpoint or run.h5 is built.
-  const double per_sample = 8.0 * (4.0 + static_cast<double>(p.output.g_free.size()));
+  const double per_sample = 8.0 * (4.0 + static_cast<double>(p.output.g_free.size()) + (p.output.phase ? 1.0 : 0.0));
   d.memory_bytes = 512.0 * static_cast<double>(d.n) + 3.0 * per_sample * samples;
   const double ram = physical_memory_bytes();
   if (ram > 0 && d.memory_bytes > 0.8 * ram) {
@@ -215,7 +220,7 @@ std::string_view to_string(TcTangential t) {
   }
   return "?";
 }
-std::string_view to_string(InitKind) { return "lattice"; }
+std::string_view to_string(InitKind k) { return k == InitKind::continue_run ? "continue" : "lattice"; }
 std::string_view to_string(NeighbourSearch n) { return n == NeighbourSearch::lists ? "lists" : "cells"; }
 
 }  // namespace lfo::sim

@@ -17,7 +17,6 @@ namespace {
 
 using detail::TopTwo;
 
-constexpr double kRadius = 0.5;  // a = d/2
 constexpr std::uint32_t kSegmentSlot = 0;
 constexpr std::uint32_t kSampleSlot = 1;
 constexpr std::uint32_t kGlobalSlots = 2;

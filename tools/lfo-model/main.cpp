@@ -17,11 +17,13 @@
 #include "lfo/model/fits.hpp"
 #include "lfo/model/models.hpp"
 #include "lfo/model/ode.hpp"
+#include "lfo/model/phase.hpp"
 #include "lfo/model/run_data.hpp"
 #include "lfo/model/spectrum.hpp"
 #include "lfo/model/twophase.hpp"
 
 #include "../common/command_line.hpp"
+#include "../common/phase_json.hpp"
 
 namespace {
 
@@ -160,6 +162,14 @@ int cmd_fit(const std::vector<std::string>& given, FitOptions o) {
     ensembles.push_back(analyse_ensemble(rs, o.ensemble));
     const EnsembleAnalysis& a = ensembles.back();
     nlohmann::json g = to_json(a);
+    // The ensemble's state: the label of each member (default thresholds), and the commonest.
+    std::map<std::string, int> votes;
+    for (const RunData* r : rs)
+      if (r->phase.present) ++votes[std::string(to_string(classify(r->phase).phase))];
+    g["phase"] = nullptr;
+    g["phase_runs"] = votes;
+    for (const auto& [label, n] : votes)
+      if (g["phase"].is_null() || n > votes[g["phase"].get<std::string>()]) g["phase"] = label;
     if (const auto it = point_of.find(rs.front()->dir.string()); it != point_of.end()) g.update(it->second);
     // The averaged spectrum: in the run folder (one run) or beside the ensemble's folders, where
     // that folder is writable; a read-only folder gets none (spectrum_file null, one note).
@@ -188,7 +198,7 @@ int cmd_fit(const std::vector<std::string>& given, FitOptions o) {
                         "omega0_acf_error", "tau_acf", "Q_fit", "Q_acf", "I0", "A0", "rho_g", "m_s", "h_g", "m_g", "h_cushion",
                         "omega0_continuum", "omega0_thermodynamic", "omega0_cushion", "omega0_ode", "ratio_continuum",
                         "ratio_thermodynamic", "ratio_ode", "ratio_continuum_fit", "ratio_thermodynamic_fit",
-                        "ratio_cushion_fit", "gamma_eff", "m_g_over_m_s", "h_offset"};
+                        "ratio_cushion_fit", "gamma_eff", "m_g_over_m_s", "h_offset", "phase"};
   if (o.csv) {
     // A sweep's table leads with its point and swept keys (one column each).
     std::vector<std::string> swept;
@@ -246,6 +256,72 @@ int cmd_fit(const std::vector<std::string>& given, FitOptions o) {
               << fmt(l["prefactor"].get<double>()) << " S^" << fmt(l["exponent"].get<double>()) << " ["
               << fmt(l["exponent_low"].get<double>()) << ", " << fmt(l["exponent_high"].get<double>()) << "] (95%), unit "
               << l["unit"].get<std::string>() << "\n";
+  return kExitOk;
+}
+
+struct PhaseOptions {
+  std::vector<std::string> sets;  ///< NAME=VALUE thresholds
+  bool csv = false, json = false;
+};
+
+PhaseThresholds parse_thresholds(const std::vector<std::string>& sets) {
+  PhaseThresholds t;
+  for (const auto& s : sets) {
+    const auto eq = s.find('=');
+    if (eq == std::string::npos) throw InputError("--set '" + s.substr(0, 40) + "': allowed NAME=VALUE (docs/phase.md lists the names)");
+    const std::string name = s.substr(0, eq), value = s.substr(eq + 1);
+    char* end = nullptr;
+    const double v = std::strtod(value.c_str(), &end);
+    if (value.empty() || end != value.c_str() + value.size() || !std::isfinite(v))
+      throw InputError("--set " + name.substr(0, 40) + "=" + value.substr(0, 40) + ": allowed a finite number");
+    t.set(name, v);
+  }
+  return t;
+}
+
+/// The phase label of each run (physics.md §8; docs/phase.md).
+int cmd_phase(const std::vector<std::string>& given, const PhaseOptions& o) {
+  const PhaseThresholds t = parse_thresholds(o.sets);
+  std::map<std::string, nlohmann::json> point_of;
+  const std::vector<std::string> dirs = expand_sweeps(given, point_of);
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& d : dirs) {
+    const RunData r = read_run(d);
+    if (!r.phase.present) throw InputError(d + ": the run has no phase observer (output.phase = false, or written before lfo 0.2)");
+    nlohmann::json j = lfo::tools::phase_json(classify(r.phase, t));
+    j["dir"] = d;
+    j["S"] = num(r.strength), j["A"] = num(r.amplitude), j["gamma"] = num(r.gamma), j["lx"] = r.lx, j["ly"] = r.ly, j["seed"] = r.seed;
+    if (const auto it = point_of.find(d); it != point_of.end()) j.update(it->second);
+    out.push_back(j);
+  }
+  const char* cols[] = {"phi_max", "z_max", "phi_bot", "phi_bot_max", "bed_doubling", "density_inversion", "lift", "inhomogeneity", "mean_flow",
+                        "rolls", "persistent_windows", "c2", "x_mode", "x_mode_share", "kurtosis"};
+  if (o.json) {
+    std::cout << out.dump(2) << "\n";
+  } else if (o.csv) {
+    std::cout << "dir,point,S,A,gamma,lx,ly,seed,phase";
+    for (const char* c : cols) std::cout << "," << c;
+    std::cout << "\n";
+    for (const auto& j : out) {
+      auto cell = [](const nlohmann::json& v) { return v.is_null() ? std::string() : v.is_string() ? v.get<std::string>() : v.dump(); };
+      std::cout << j["dir"].get<std::string>() << "," << j.value("point", "") << "," << cell(j["S"]) << "," << cell(j["A"]) << ","
+                << cell(j["gamma"]) << "," << j["lx"] << "," << j["ly"] << "," << j["seed"] << "," << j["phase"].get<std::string>();
+      for (const char* c : cols) std::cout << "," << cell(j["phase_indicators"][c]);
+      std::cout << "\n";
+    }
+  } else {
+    for (const auto& j : out) {
+      const auto& i = j["phase_indicators"];
+      auto v = [&](const char* k) { return i[k].is_null() ? std::string("n/a") : fmt(i[k].get<double>()); };
+      std::cout << j["dir"].get<std::string>() << ": " << j["phase"].get<std::string>() << "   (S = " << fmt(j["S"].is_null() ? NAN : j["S"].get<double>())
+                << ", Gamma = " << fmt(j["gamma"].is_null() ? NAN : j["gamma"].get<double>()) << ", l_x = " << fmt(j["lx"].get<double>()) << ")\n"
+                << "  phi_max = " << v("phi_max") << " at z' = " << v("z_max") << ", phi_bot = " << v("phi_bot") << ", phi_bot_max = " << v("phi_bot_max")
+                << ", DI = " << v("density_inversion") << ", lift = " << v("lift") << ", bed period doubling = " << v("bed_doubling") << "\n"
+                << "  H = " << v("inhomogeneity") << ", K_mf = " << v("mean_flow") << ", R = " << i["rolls"] << " (" << i["persistent_windows"]
+                << " consecutive convective windows), C2 = " << v("c2") << ", x-mode " << i["x_mode"] << " (share " << v("x_mode_share")
+                << "), kurtosis = " << v("kurtosis") << "\n  rule: " << j["phase_rule"].get<std::string>() << "\n";
+    }
+  }
   return kExitOk;
 }
 
@@ -354,10 +430,19 @@ int main(int argc, char** argv) {
   pred->add_option("--run", po.run, "Take every input from a run folder, and its fitted omega0 (explicit inputs override)");
   pred->add_flag("--json", po.json, "Print JSON");
 
+  PhaseOptions pho;
+  std::vector<std::string> phase_dirs;
+  auto* phase = app.add_subcommand("phase", "Label each run's state (bouncing bed, bursts, undulations, Leidenfrost, convection, gas) from its indicators");
+  phase->add_option("runs", phase_dirs, "Run folders or sweep folders")->required();
+  phase->add_option("--set", pho.sets, "A classifier threshold: --set NAME=VALUE (repeatable; docs/phase.md)")->take_all()->allow_extra_args(false);
+  phase->add_flag("--csv", pho.csv, "Print CSV (one row per run)");
+  phase->add_flag("--json", pho.json, "Print JSON");
+
   if (const auto stop = lfo::tools::parse_command_line(app, argc, argv, "lfo-model")) return *stop;
   try {
     if (fit->parsed()) return cmd_fit(dirs, fo);
     if (pred->parsed()) return cmd_predict(po);
+    if (phase->parsed()) return cmd_phase(phase_dirs, pho);
   } catch (const InputError& e) {
     std::cerr << "lfo-model: error: " << e.what() << "\n";
     return kExitBadInput;

@@ -30,6 +30,9 @@
 #include "lfo/sim/simulation.hpp"
 
 #include "../common/command_line.hpp"
+#include "../common/phase_json.hpp"
+#include "lfo/model/models.hpp"
+#include "lfo/model/run_data.hpp"
 #include "sweep_spec.hpp"
 
 namespace {
@@ -145,7 +148,7 @@ struct Job {
 /// Files an lfo run folder holds; --force removes exactly these before a new run.
 void clear_run_folder(const fs::path& dir) {
   for (const char* f : {"config.toml", "run.h5", "summary.json", "profile_lab.csv", "profile_floor.csv",
-                        "profile_centred.csv", "checkpoint.bin"})
+                        "profile_centred.csv", "checkpoint.bin", "final_state.bin"})
     fs::remove(dir / f);
   // Temporary files of an earlier writer that died mid-write (".NAME.tmp", files.cpp).
   for (const auto& e : fs::directory_iterator(dir)) {
@@ -157,6 +160,22 @@ void clear_run_folder(const fs::path& dir) {
       if (e.path().extension() == ".vtk") fs::remove(e.path());
 }
 
+/// summary.json's phase keys (docs/phase.md): the run's label by libmodel's classifier with the
+/// default thresholds (lfo-model phase re-classifies with others). A run without the phase
+/// observer gets phase = null.
+nlohmann::json phase_annotation(const fs::path& run_h5) {
+  auto none = [](const std::string& why) {
+    return nlohmann::json{{"phase", nullptr}, {"phase_rule", why}, {"phase_indicators", nullptr}, {"rolls", nullptr}};
+  };
+  try {
+    const lfo::model::RunData r = lfo::model::read_run(run_h5.parent_path());
+    if (!r.phase.present) return none("output.phase = false");
+    return lfo::tools::phase_json(lfo::model::classify(r.phase));
+  } catch (const lfo::model::InputError& e) {
+    return none(std::string("not classified: ") + e.what());  // e.g. a window too short to classify
+  }
+}
+
 void run_job(Job& job) {
   try {
     const Params& p = job.params;
@@ -164,7 +183,7 @@ void run_job(Job& job) {
     auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
     const fs::path snaps = p.output.snapshot_interval > 0 ? job.dir / "snapshots" : fs::path{};
     if (!snaps.empty()) fs::create_directories(snaps);
-    lfo::sim::Simulation sim(p);
+    lfo::sim::Simulation sim(p, lfo::sim::io::starting_state(p));
     lfo::sim::observe::Recorder rec(p, snaps);
     double wall_before = 0.0;
     if (job.resume) wall_before = lfo::sim::io::read_checkpoint(job.dir, sim, rec, job.config_toml);
@@ -191,7 +210,7 @@ void run_job(Job& job) {
       }
     }
     try {
-      lfo::sim::io::write_outputs(job.dir, sim, rec, wall_before + elapsed(), job.config_toml);
+      job.summary = lfo::sim::io::write_outputs(job.dir, sim, rec, wall_before + elapsed(), job.config_toml, phase_annotation);
     } catch (const std::exception& e) {
       // A full disk or a failed write: keep the run as a checkpoint (the outputs' temporary file
       // is gone, freeing its space) so that `resume` writes the outputs once there is room.
@@ -207,7 +226,6 @@ void run_job(Job& job) {
       job.status = kExitRuntime;
       return;
     }
-    job.summary = lfo::sim::io::summary_json(sim, wall_before + elapsed());
     fs::remove(job.dir / "checkpoint.bin");
     job.fraction = 1.0;
     job.status = kExitOk;
@@ -224,20 +242,33 @@ void run_job(Job& job) {
 }
 
 /// Runs the jobs on `threads` threads with a progress line on a terminal.
-int run_jobs(std::vector<std::unique_ptr<Job>>& jobs, int threads, bool quiet, bool json) {
+/// `chain_of[i]`: the chain of job i (a walk's steps, run in order by one thread; a failed step
+/// leaves the rest of its chain unstarted); empty: every job on its own.
+int run_jobs(std::vector<std::unique_ptr<Job>>& jobs, int threads, bool quiet, bool json, const std::vector<std::size_t>& chain_of = {}) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  std::vector<std::vector<std::size_t>> chains;
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    const std::size_t c = chain_of.empty() ? i : chain_of[i];
+    if (chains.empty() || (chain_of.empty() ? true : c != chain_of[chains.back().back()])) chains.push_back({});
+    chains.back().push_back(i);
+  }
   std::atomic<std::size_t> next{0};
   std::vector<std::thread> pool;
   for (int k = 0; k < std::max(1, threads); ++k)
     pool.emplace_back([&] {
-      for (std::size_t i; (i = next++) < jobs.size();) {
-        if (g_stop.load()) {  // interrupted: start nothing more (its folder resumes later)
-          jobs[i]->error = "not started (interrupted); lfo-sim resume or the same sweep command starts it";
-          jobs[i]->status = kExitRuntime;
-          continue;
+      for (std::size_t c; (c = next++) < chains.size();) {
+        bool failed = false;
+        for (std::size_t i : chains[c]) {
+          if (g_stop.load() || failed) {  // interrupted (its folder resumes later), or its walk's previous step failed
+            jobs[i]->error = failed ? "not started: the walk's previous step did not finish; the same sweep command continues it"
+                                    : "not started (interrupted); lfo-sim resume or the same sweep command starts it";
+            jobs[i]->status = kExitRuntime;
+            continue;
+          }
+          run_job(*jobs[i]);
+          failed = jobs[i]->status != kExitOk;
         }
-        run_job(*jobs[i]);
       }
     });
   const bool tty = !quiet && ::isatty(STDERR_FILENO);
@@ -335,6 +366,17 @@ struct RunOptions {
   bool force = false, quiet = false, json = false;
 };
 
+/// A run continuing another (init.kind = "continue") whose state does not exist or does not fit
+/// is bad input: refused before any folder is made.
+void check_starting_state(const Params& p) {
+  if (p.init.kind != lfo::sim::InitKind::continue_run) return;
+  try {
+    (void)lfo::sim::io::starting_state(p);
+  } catch (const lfo::sim::io::CheckpointError& e) {
+    throw BadInput(e.what());
+  }
+}
+
 int cmd_run(const RunOptions& o) {
   std::vector<std::int64_t> seeds;
   // An empty name given on purpose is an error, never a silent fall-back to the default.
@@ -356,6 +398,7 @@ int cmd_run(const RunOptions& o) {
   std::vector<std::string> sets = o.sets;
   if (seed >= 0) sets.push_back("init.seed=" + std::to_string(seed));
   const Params base = load(o.config, sets);  // bad input fails here, before any folder exists
+  check_starting_state(base);
   std::string out = o.out;
   if (out.empty()) out = (o.config.empty() ? std::string("column") : fs::path(o.config).stem().string()) + "-run";
   const fs::path root(out);
@@ -485,6 +528,7 @@ void write_manifest(const fs::path& root, const lfo::tools::SweepSpec& spec) {
   m["base"] = spec.base.empty() ? "built-in column (data/configs/column.toml)" : spec.base;
   m["set"] = spec.fixed;
   m["swept"] = spec.swept;
+  m["walk"] = spec.walk_key.empty() ? nlohmann::json(nullptr) : nlohmann::json(spec.walk_key);
   m["seeds"] = spec.seeds;
   m["points"] = nlohmann::json::array();
   std::size_t finished = 0, total = 0;
@@ -493,6 +537,10 @@ void write_manifest(const fs::path& root, const lfo::tools::SweepSpec& spec) {
     jp["name"] = pt.name;
     jp["keys"] = nlohmann::json::object();
     for (const auto& [k, v] : pt.keys) jp["keys"][k] = nlohmann::json::parse(v, nullptr, false).is_discarded() ? nlohmann::json(v) : nlohmann::json::parse(v);
+    if (pt.walk_step >= 0) {
+      jp["walk_step"] = pt.walk_step, jp["walk_leg"] = pt.walk_leg;
+      jp["continues"] = pt.previous >= 0 ? nlohmann::json(spec.points[static_cast<std::size_t>(pt.previous)].name) : nlohmann::json(nullptr);
+    }
     jp["runs"] = nlohmann::json::array();
     for (std::int64_t s : spec.seeds) {
       const fs::path d = root / pt.name / seed_folder(s);
@@ -514,6 +562,8 @@ int cmd_sweep(const SweepOptions& o) {
   if (o.out.empty()) throw BadInput("sweep: --out DIR is required (the sweep's folder)");
   const lfo::tools::SweepSpec spec = lfo::tools::read_sweep_spec(o.spec);
   const fs::path root(o.out);
+  // A walk's step continues from the previous step's run of the same seed, by absolute path.
+  const fs::path abs_root = fs::absolute(root).lexically_normal();
   // Every point of every seed is resolved before anything is written (bad input: exit 2).
   struct Planned {
     const lfo::tools::SweepPoint* point;
@@ -525,6 +575,13 @@ int cmd_sweep(const SweepOptions& o) {
     for (std::int64_t s : spec.seeds) {
       std::vector<std::string> sets = spec.sets(pt);
       sets.push_back("init.seed=" + std::to_string(s));
+      if (pt.previous >= 0) {
+        const fs::path from = abs_root / spec.points[static_cast<std::size_t>(pt.previous)].name / seed_folder(s);
+        if (from.string().find_first_of("\"\\") != std::string::npos)
+          throw BadInput("--out '" + o.out + "': a walk needs a folder path without quotes or backslashes");
+        sets.push_back("init.kind=\"continue\"");
+        sets.push_back("init.continue_from=\"" + from.string() + "\"");
+      }
       try {
         plan.push_back({&pt, s, load(spec.base, sets)});
       } catch (const lfo::sim::ConfigError& e) {
@@ -548,7 +605,8 @@ int cmd_sweep(const SweepOptions& o) {
               << " runs into " << o.out << "\n";
     double total = 0;
     for (std::size_t k = 0; k < plan.size(); k += spec.seeds.size()) {
-      const Params& p = plan[k].params;
+      Params p = plan[k].params;
+      p.init.kind = lfo::sim::InitKind::lattice, p.init.continue_from.clear();  // a walk's step calibrates from the lattice
       lfo::sim::Simulation sim(p);
       // The first periods after the lattice melts are cheap (the column is still dilute): time
       // the second 20 periods (or 2% of the run), not the first.
@@ -579,7 +637,29 @@ int cmd_sweep(const SweepOptions& o) {
   fs::create_directories(root);
   std::vector<std::unique_ptr<Job>> jobs;
   std::size_t skipped = 0;
-  for (const Planned& pl : plan) {
+  // Seed-major order: every point's first seed runs before any point's second, so a sweep cut
+  // short (a session, a SLURM time limit) leaves every point with some seeds, not half the
+  // points with all of them.
+  // A walk's steps run in order, one chain per seed and grid point (the chains run in parallel).
+  std::vector<const Planned*> order;
+  for (std::size_t si = 0; si < spec.seeds.size(); ++si)
+    for (std::size_t pi = 0; pi < spec.points.size(); ++pi) order.push_back(&plan[pi * spec.seeds.size() + si]);
+  std::vector<std::size_t> chain_of;  // per job: its chain (a walk's seed and grid point), or its own
+  std::size_t chains = 0;
+  const lfo::tools::SweepPoint* chain_point = nullptr;
+  std::int64_t chain_seed = -1;
+  bool chain_dirty = false;
+  for (const Planned* plp : order) {
+    const Planned& pl = *plp;
+    const bool same_chain = pl.point->previous >= 0 && chain_seed == pl.seed && chain_point == &spec.points[static_cast<std::size_t>(pl.point->previous)];
+    if (!same_chain) ++chains, chain_dirty = false;
+    chain_point = pl.point, chain_seed = pl.seed;
+    const std::size_t this_chain = chains - 1;
+    if (chain_dirty) {  // an earlier step runs again: every later step starts from its new state
+      jobs.push_back(fresh_job(root / pl.point->name / seed_folder(pl.seed), pl.params));
+      chain_of.push_back(this_chain);
+      continue;
+    }
     const fs::path d = root / pl.point->name / seed_folder(pl.seed);
     const std::string toml = lfo::sim::to_toml(pl.params);
     if (fs::exists(d / "config.toml")) {
@@ -590,14 +670,18 @@ int cmd_sweep(const SweepOptions& o) {
       if (!same && !o.force) throw BadInput("'" + d.string() + "' holds a run of another config (the base config changed?): --force redoes it");
       if (same && finished_run(d)) {
         ++skipped;
-        continue;
+        continue;  // a finished step's final_state.bin serves the next
       }
       if (same) {
         jobs.push_back(resume_job(d));  // from its checkpoint, or afresh when it never wrote one
+        chain_of.push_back(this_chain);
+        chain_dirty = pl.point->walk_step >= 0;
         continue;
       }
     }
     jobs.push_back(fresh_job(d, pl.params));
+    chain_of.push_back(this_chain);
+    chain_dirty = pl.point->walk_step >= 0;
   }
   write_manifest(root, spec);
   if (!o.quiet)
@@ -605,7 +689,7 @@ int cmd_sweep(const SweepOptions& o) {
               << " to run with " << std::min<std::size_t>(static_cast<std::size_t>(o.jobs), std::max<std::size_t>(jobs.size(), 1))
               << " jobs\n";
   int status = kExitOk;
-  if (!jobs.empty()) status = run_jobs(jobs, std::min<int>(o.jobs, static_cast<int>(jobs.size())), true, false);
+  if (!jobs.empty()) status = run_jobs(jobs, std::min<int>(o.jobs, static_cast<int>(jobs.size())), true, false, chain_of);
   write_manifest(root, spec);
   if (!o.quiet) std::cout << "lfo-sim: sweep manifest " << (root / "sweep.json").string() << "\n";
   return status;

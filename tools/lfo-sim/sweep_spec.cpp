@@ -2,6 +2,7 @@
 
 #include <toml++/toml.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -107,9 +108,9 @@ SweepSpec read_sweep_spec(const std::filesystem::path& file) {
   }
   for (const auto& [k, v] : root) {
     const std::string key(k.str());
-    if (key != "base" && key != "seeds" && key != "set" && key != "grid" && key != "zip")
-      fail(s, "unknown entry '" + key + "': allowed base, seeds, [set], [grid], [zip] (docs/sweeps.md)");
-    if ((key == "set" || key == "grid" || key == "zip") && !v.is_table()) fail(s, key + " must be a table, e.g. [" + key + "]");
+    if (key != "base" && key != "seeds" && key != "set" && key != "grid" && key != "zip" && key != "walk")
+      fail(s, "unknown entry '" + key + "': allowed base, seeds, [set], [grid], [zip], [walk] (docs/sweeps.md)");
+    if ((key == "set" || key == "grid" || key == "zip" || key == "walk") && !v.is_table()) fail(s, key + " must be a table, e.g. [" + key + "]");
   }
   if (const toml::node* b = root.get("base")) {
     if (!b->is_string() || b->as_string()->get().empty()) fail(s, "base: allowed the path of a config file (relative to the spec)");
@@ -183,14 +184,63 @@ SweepSpec read_sweep_spec(const std::filesystem::path& file) {
     combos = std::move(next);
     if (combos.size() > 100000) fail(s, "the grid has more than 100000 points");
   }
+  // The walk: its values sorted, then stepped up, down, or both (the turning value once).
+  struct Step {
+    std::string value, leg;
+  };
+  std::vector<Step> steps;
+  if (const toml::table* w = root["walk"].as_table()) {
+    for (const auto& [k, v] : *w)
+      if (k.str() != "key" && k.str() != "values" && k.str() != "direction")
+        fail(s, "[walk] " + std::string(k.str()) + ": unknown entry: allowed key, values, direction");
+    const auto* key = w->get_as<std::string>("key");
+    if (!key) fail(s, "[walk] key: missing, e.g. key = \"drive.strength\"");
+    s.walk_key = key->get();
+    check_key(s.walk_key, "[walk]");
+    const toml::array* a = w->get_as<toml::array>("values");
+    if (!a || a->size() < 2) fail(s, "[walk] values: allowed a list of at least 2 numbers, e.g. values = [10.0, 12.0, 14.0]");
+    std::vector<double> vals;
+    for (const toml::node& e : *a) {
+      if (!e.is_number()) fail(s, "[walk] values: allowed numbers");
+      vals.push_back(e.value<double>().value());
+    }
+    std::sort(vals.begin(), vals.end());
+    if (std::adjacent_find(vals.begin(), vals.end()) != vals.end()) fail(s, "[walk] values: a value is given twice");
+    const auto* dir = w->get_as<std::string>("direction");
+    const std::string d = dir ? dir->get() : "up-down";
+    std::vector<Step> up, down;
+    for (double v : vals) up.push_back({lfo::sim::format_number(v, true), "up"});
+    for (auto it = vals.rbegin(); it != vals.rend(); ++it) down.push_back({lfo::sim::format_number(*it, true), "down"});
+    if (d == "up") steps = up;
+    else if (d == "down") steps = down;
+    else if (d == "up-down") steps = up, steps.insert(steps.end(), down.begin() + 1, down.end());
+    else if (d == "down-up") steps = down, steps.insert(steps.end(), up.begin() + 1, up.end());
+    else fail(s, "[walk] direction = \"" + d.substr(0, 40) + "\": allowed \"up\", \"down\", \"up-down\", \"down-up\"");
+    s.swept.push_back(s.walk_key);
+  }
   std::set<std::string> names;
   for (auto& c : combos) {
-    SweepPoint p;
-    p.keys = c;
-    for (const auto& [k, v] : c) p.name += (p.name.empty() ? "" : "_") + short_name(k) + "-" + name_text(v);
-    if (p.name.empty()) p.name = "point";
-    if (!names.insert(p.name).second) fail(s, "two points have the same folder name '" + p.name + "': the lists repeat a value");
-    s.points.push_back(std::move(p));
+    SweepPoint base;
+    base.keys = c;
+    for (const auto& [k, v] : c) base.name += (base.name.empty() ? "" : "_") + short_name(k) + "-" + name_text(v);
+    if (steps.empty()) {
+      if (base.name.empty()) base.name = "point";
+      if (!names.insert(base.name).second) fail(s, "two points have the same folder name '" + base.name + "': the lists repeat a value");
+      s.points.push_back(std::move(base));
+      continue;
+    }
+    for (std::size_t j = 0; j < steps.size(); ++j) {
+      SweepPoint p = base;
+      p.keys.push_back({s.walk_key, steps[j].value});
+      char step[32];
+      std::snprintf(step, sizeof step, "walk-%03zu-%s", j, steps[j].leg.c_str());
+      p.name = (base.name.empty() ? "" : base.name + "_") + step + "_" + short_name(s.walk_key) + "-" + name_text(steps[j].value);
+      p.walk_step = static_cast<int>(j);
+      p.walk_leg = steps[j].leg;
+      p.previous = j == 0 ? -1 : static_cast<std::ptrdiff_t>(s.points.size()) - 1;
+      names.insert(p.name);
+      s.points.push_back(std::move(p));
+    }
   }
   return s;
 }

@@ -133,6 +133,55 @@ hid_t make_group(hid_t parent, const char* name) {
   return H5Gcreate2(parent, name, H5P_DEFAULT, gcpl, H5P_DEFAULT);
 }
 
+/// /phase: the phase observer's sums as means (docs/file-formats.md; physics.md §8).
+void write_phase_group(hid_t file, const Params& p, const observe::Recorder& rec, const observe::PhaseObserver& ph) {
+  H5 g(make_group(file, "phase"), H5Gclose, "create group");
+  const auto P = static_cast<hsize_t>(observe::PhaseObserver::kPhaseBins);
+  std::vector<double> pc(P), phi(P);
+  for (hsize_t k = 0; k < P; ++k) {
+    pc[k] = 2.0 * (static_cast<double>(k) + 0.5) / static_cast<double>(P);
+    const auto n = ph.phi_bot_samples()[k];
+    phi[k] = n > 0 ? ph.phi_bot_sum()[k] / static_cast<double>(n) : kNaN;
+  }
+  attr_double(g, "window", ph.window());
+  attr_double(g, "bin", ph.bin());
+  dataset(g, "phase", pc, {P}, "T", "phase over two drive periods, (t mod 2T)/T, at the centres of the phi_bot bins");
+  dataset(g, "phi_bot", phi, {P}, "1", "packing fraction in the floor-frame slab z' in [a, a + 2] per drive-phase bin (physics.md 8)");
+  const auto nx = static_cast<hsize_t>(ph.nx());
+  const auto W = static_cast<hsize_t>(ph.windows().size());
+  hsize_t rows = 0;
+  for (const auto& f : ph.windows()) rows = std::max<hsize_t>(rows, f.size() / nx);
+  const double h = ph.bin();
+  std::vector<double> x(nx), z(rows), start(W), dens, vx, vy, vz, T;
+  for (hsize_t i = 0; i < nx; ++i) x[i] = (static_cast<double>(i) + 0.5) * h;
+  for (hsize_t i = 0; i < rows; ++i) z[i] = (static_cast<double>(i) + 0.5) * h;
+  for (hsize_t w = 0; w < W; ++w) {
+    start[w] = p.derived.transient + static_cast<double>(w) * ph.window();
+    const auto& f = ph.windows()[w];
+    const double s = static_cast<double>(std::max<std::int64_t>(1, ph.window_samples()[w]));
+    for (hsize_t k = 0; k < rows * nx; ++k) {
+      const observe::PhaseFieldBin b = k < f.size() ? f[k] : observe::PhaseFieldBin{};
+      const double inv = b.count > 0 ? 1.0 / b.count : kNaN;
+      const double Vx = b.vx * inv, Vy = b.vy * inv, Vz = b.vz * inv;
+      dens.push_back(b.count / (s * h * h * p.box.ly));
+      vx.push_back(Vx), vy.push_back(Vy), vz.push_back(Vz);
+      T.push_back((b.v2 * inv - (Vx * Vx + Vy * Vy + Vz * Vz)) / 3.0);
+    }
+  }
+  dataset(g, "x", x, {nx}, "d", "bin centres in x");
+  dataset(g, "z", z, {rows}, "d", "bin centres in z' = z - z_w(t) (floor frame)");
+  dataset(g, "window_start", start, {W}, "t_g", "start of each averaging window");
+  dataset(g, "window_samples", ph.window_samples(), {W}, "samples", "samples in each window");
+  dataset(g, "number_density", dens, {W, rows, nx}, "d^-3", "per window, averaged over y; [window][z'][x]");
+  dataset(g, "velocity_x", vx, {W, rows, nx}, "d/t_g", "mean velocity per window; [window][z'][x]");
+  dataset(g, "velocity_y", vy, {W, rows, nx}, "d/t_g", "mean velocity per window; [window][z'][x]");
+  dataset(g, "velocity_z", vz, {W, rows, nx}, "d/t_g", "mean velocity relative to the floor per window; [window][z'][x]");
+  dataset(g, "temperature", T, {W, rows, nx}, "m d^2/t_g^2", "(m/3)<|v - V|^2> per window, floor frame; [window][z'][x]");
+  const hsize_t ns = rec.stroboscopic().size();
+  dataset(g, "bed_height", ph.bed_height(), {ns, nx}, "d",
+          "stroboscopic local bed height h(x, n): mean z' of the upper half of each x bin at t = (n + 1/4) T");
+}
+
 void write_profile_group(hid_t file, const char* name, const ProfileColumns& c, const char* zname, const std::string& frame) {
   H5 g(make_group(file, name), H5Gclose, "create group");
   attr_string(g, "frame", frame);
@@ -229,6 +278,8 @@ std::string write_hdf5(const std::filesystem::path& dest, const Simulation& sim,
     dataset(g, "stroboscopic_index", rec.stroboscopic(), {rec.stroboscopic().size()}, "1", "sample indices at t = (n + 1/4) T");
     dataset(g, "stroboscopic_time", st, {st.size()}, "t_g", "times at the wall's maximum");
     dataset(g, "stroboscopic_z_cm", sz, {sz.size()}, "d", "z_cm at the wall's maximum");
+    if (const observe::PhaseObserver* ph = rec.phase())
+      dataset(g, "kinetic_energy", ph->kinetic_energy(), {k}, "m d^2/t_g^2", "total kinetic energy, translational + rotational (lab frame)");
   }
   {
     H5 g(make_group(file, "profiles"), H5Gclose, "create group");
@@ -262,6 +313,7 @@ std::string write_hdf5(const std::filesystem::path& dest, const Simulation& sim,
     dataset(g, "velocity_z", vz, {nz, nx}, "d/t_g", "mean velocity; [z][x]");
     dataset(g, "temperature", T, {nz, nx}, "m d^2/t_g^2", "(m/3)<|v - V|^2>; [z][x]");
   }
+  if (const observe::PhaseObserver* ph = rec.phase()) write_phase_group(file, p, rec, *ph);
   check(H5Fflush(file, H5F_SCOPE_GLOBAL), "flush the file image");
   const ssize_t size = H5Fget_file_image(file, nullptr, 0);
   if (size <= 0) throw std::runtime_error("HDF5: cannot size the file image");
@@ -272,8 +324,8 @@ std::string write_hdf5(const std::filesystem::path& dest, const Simulation& sim,
 
 }  // namespace
 
-void write_outputs(const std::filesystem::path& dir, const Simulation& sim, const observe::Recorder& rec,
-                   double wall_seconds, const std::string& config_toml) {
+nlohmann::json write_outputs(const std::filesystem::path& dir, const Simulation& sim, const observe::Recorder& rec,
+                             double wall_seconds, const std::string& config_toml, const SummaryAnnotation& annotate) {
   const Params& p = sim.params();
   const double samples = static_cast<double>(std::max<std::int64_t>(1, rec.samples()));
   const double area = p.box.lx * p.box.ly;
@@ -289,12 +341,128 @@ void write_outputs(const std::filesystem::path& dir, const Simulation& sim, cons
     put("profile_lab.csv", csv(columns(rec.lab(), samples, area), "z", true));
     put("profile_floor.csv", csv(columns(rec.floor_frame(), samples, area), "z", true));
     put("profile_centred.csv", csv(columns(rec.centred(), samples, area), "zeta", false));
-    put("summary.json", summary_json(sim, wall_seconds).dump(2) + "\n");
+    put("final_state.bin", final_state_bytes(sim));
+    nlohmann::json summary = summary_json(sim, wall_seconds);
+    if (annotate) summary.update(annotate(dir / "run.h5"));
+    put("summary.json", summary.dump(2) + "\n");
+    return summary;
   } catch (...) {
     std::error_code ec;
     for (const auto& f : written) std::filesystem::remove(f, ec);
     throw;
   }
+}
+
+namespace {
+
+/// A framed file: 8-byte magic, format version (uint32), payload size (uint64), FNV-1a checksum
+/// of the payload (uint64), payload. One framing for checkpoint.bin and final_state.bin.
+std::string frame(const char (&magic)[8], std::uint32_t version, const BlobWriter& payload) {
+  const auto& b = payload.bytes();
+  BlobWriter head;
+  for (char c : magic) head.put(c);
+  head.put(version);
+  head.put(static_cast<std::uint64_t>(b.size()));
+  head.put(checksum(b.data(), b.size()));
+  std::string all(head.bytes().begin(), head.bytes().end());
+  all.append(b.begin(), b.end());
+  return all;
+}
+
+/// The payload of a framed file, checked; `what` names the file's kind in the messages.
+std::vector<unsigned char> unframe(const std::filesystem::path& path, const char (&magic)[8], std::uint32_t version, const std::string& what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw CheckpointError(path.string() + ": no " + what + " to start from");
+  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  constexpr std::size_t head = 8 + 4 + 8 + 8;
+  if (bytes.size() < head || std::memcmp(bytes.data(), magic, 8) != 0) throw CheckpointError(path.string() + ": not an lfo " + what);
+  BlobReader h(bytes.data() + 8, head - 8);
+  std::uint32_t v = 0;
+  std::uint64_t size = 0, sum = 0;
+  h.get(v), h.get(size), h.get(sum);
+  if (v != version)
+    throw CheckpointError(path.string() + ": " + what + " format version " + std::to_string(v) + ", this lfo reads " + std::to_string(version));
+  if (bytes.size() - head != size) throw CheckpointError(path.string() + ": " + what + " truncated (corrupt)");
+  if (checksum(bytes.data() + head, size) != sum) throw CheckpointError(path.string() + ": checksum mismatch (corrupt " + what + ")");
+  return {bytes.begin() + head, bytes.end()};
+}
+
+constexpr char kStateMagic[8] = {'L', 'F', 'O', 'S', 'T', 'A', 'T', 'E'};
+constexpr std::uint32_t kStateVersion = 1;
+
+}  // namespace
+
+std::string final_state_bytes(const Simulation& sim) {
+  BlobWriter w;
+  const std::size_t n = sim.size();
+  w.put(static_cast<std::uint64_t>(n));
+  w.put(sim.time());
+  std::vector<double> r, v, om;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 a = sim.position(i), b = sim.velocity(i), c = sim.angular_velocity(i);
+    r.insert(r.end(), {a.x, a.y, a.z}), v.insert(v.end(), {b.x, b.y, b.z}), om.insert(om.end(), {c.x, c.y, c.z});
+  }
+  w.put(r), w.put(v), w.put(om);
+  return frame(kStateMagic, kStateVersion, w);
+}
+
+ParticleStates read_final_state(const std::filesystem::path& run_dir) {
+  const std::filesystem::path path = run_dir / "final_state.bin";
+  if (!std::filesystem::exists(path))
+    throw CheckpointError(path.string() + ": missing (init.continue_from needs a finished run folder of lfo ≥ 0.2)");
+  const std::vector<unsigned char> b = unframe(path, kStateMagic, kStateVersion, "final state");
+  try {
+    BlobReader rd(b.data(), b.size());
+    std::uint64_t n = 0;
+    double t = 0;
+    std::vector<double> r, v, om;
+    rd.get(n), rd.get(t), rd.get(r), rd.get(v), rd.get(om);
+    if (!rd.done() || n == 0 || r.size() != 3 * n || v.size() != 3 * n || om.size() != 3 * n)
+      throw CheckpointError(path.string() + ": inconsistent sizes (corrupt final state)");
+    ParticleStates st;
+    for (std::size_t i = 0; i < n; ++i) {
+      st.r.push_back({r[3 * i], r[3 * i + 1], r[3 * i + 2]});
+      st.v.push_back({v[3 * i], v[3 * i + 1], v[3 * i + 2]});
+      st.w.push_back({om[3 * i], om[3 * i + 1], om[3 * i + 2]});
+    }
+    for (double x : r) if (!std::isfinite(x)) throw CheckpointError(path.string() + ": a position is not finite (corrupt final state)");
+    for (double x : v) if (!std::isfinite(x)) throw CheckpointError(path.string() + ": a velocity is not finite (corrupt final state)");
+    for (double x : om) if (!std::isfinite(x)) throw CheckpointError(path.string() + ": a spin is not finite (corrupt final state)");
+    return st;
+  } catch (const CheckpointError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw CheckpointError(path.string() + ": " + e.what());
+  }
+}
+
+ParticleStates starting_state(const Params& p) {
+  if (p.init.kind != InitKind::continue_run) return initial_state(p);
+  const std::string key = "init.continue_from = '" + p.init.continue_from.substr(0, 200) + "'";
+  ParticleStates st;
+  try {
+    st = read_final_state(p.init.continue_from);
+  } catch (const CheckpointError& e) {
+    throw CheckpointError(key + ": " + e.what());
+  }
+  // The state must fit this run's box: the same N, inside the side walls, above the floor at
+  // t = 0 (every drive starts with z_w(0) = 0; a run that ended with its floor raised left its
+  // particles higher still).
+  if (static_cast<std::int64_t>(st.r.size()) != p.derived.n)
+    throw CheckpointError(key + ": its final state has " + std::to_string(st.r.size()) + " particles, this config " +
+                          std::to_string(p.derived.n) + ": allowed the same N (particles.n or particles.filling × l_x l_y)");
+  const double z_floor = Drive(p.drive.shape, p.drive.amplitude, p.derived.omega).at(0.0).z;
+  for (std::size_t i = 0; i < st.r.size(); ++i) {
+    const Vec3& r = st.r[i];
+    const bool out_x = p.box.x == SideBoundary::wall && (r.x < kRadius - 1e-9 || r.x > p.box.lx - kRadius + 1e-9);
+    const bool out_y = p.box.y == SideBoundary::wall && (r.y < kRadius - 1e-9 || r.y > p.box.ly - kRadius + 1e-9);
+    const bool below = p.box.z == ZBoundary::open && r.z < z_floor + kRadius - 1e-9;
+    if (out_x || out_y || below)
+      throw CheckpointError(key + ": particle " + std::to_string(i) + " at (" + std::to_string(r.x) + ", " + std::to_string(r.y) + ", " +
+                            std::to_string(r.z) + ") lies outside this config's box (" + (below ? "below the floor" : "beyond a side wall") +
+                            "): allowed a run of the same box");
+  }
+  return st;
 }
 
 void write_checkpoint(const std::filesystem::path& dir, const Simulation& sim, const observe::Recorder& rec,
@@ -304,37 +472,16 @@ void write_checkpoint(const std::filesystem::path& dir, const Simulation& sim, c
   payload.put(wall_seconds);
   sim.save_state(payload);
   rec.save(payload);
-  const auto& b = payload.bytes();
-  BlobWriter head;
-  for (char c : kMagic) head.put(c);
-  head.put(kCheckpointVersion);
-  head.put(static_cast<std::uint64_t>(b.size()));
-  head.put(checksum(b.data(), b.size()));
-  std::string all(head.bytes().begin(), head.bytes().end());
-  all.append(b.begin(), b.end());
-  write_file_atomic(dir / "checkpoint.bin", all);
+  write_file_atomic(dir / "checkpoint.bin", frame(kMagic, kCheckpointVersion, payload));
 }
 
 double read_checkpoint(const std::filesystem::path& dir, Simulation& sim, observe::Recorder& rec,
                        const std::string& config_toml) {
   const std::filesystem::path path = dir / "checkpoint.bin";
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw CheckpointError(path.string() + ": no checkpoint to resume from");
-  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  constexpr std::size_t head = 8 + 4 + 8 + 8;
-  if (bytes.size() < head || std::memcmp(bytes.data(), kMagic, 8) != 0)
-    throw CheckpointError(path.string() + ": not an lfo checkpoint");
-  BlobReader h(bytes.data() + 8, head - 8);
-  std::uint32_t version = 0;
-  std::uint64_t size = 0, sum = 0;
-  h.get(version), h.get(size), h.get(sum);
-  if (version != kCheckpointVersion)
-    throw CheckpointError(path.string() + ": checkpoint format version " + std::to_string(version) + ", this lfo reads " +
-                          std::to_string(kCheckpointVersion));
-  if (bytes.size() - head != size) throw CheckpointError(path.string() + ": checkpoint truncated (corrupt)");
-  if (checksum(bytes.data() + head, size) != sum) throw CheckpointError(path.string() + ": checksum mismatch (corrupt checkpoint)");
+  if (!std::filesystem::exists(path)) throw CheckpointError(path.string() + ": no checkpoint to resume from");
+  const std::vector<unsigned char> bytes = unframe(path, kMagic, kCheckpointVersion, "checkpoint");
   try {
-    BlobReader r(bytes.data() + head, size);
+    BlobReader r(bytes.data(), bytes.size());
     std::string stored;
     double wall = 0;
     r.get(stored);

@@ -6,21 +6,10 @@
 #include <sstream>
 
 #include "lfo/sim/io/files.hpp"
+#include "observe/slab.hpp"
 #include "lfo/sim/simulation.hpp"
 
 namespace lfo::sim::observe {
-namespace {
-constexpr double kRadius = 0.5;
-
-/// Volume of a sphere of radius a centred at zc inside the slab [z1, z2) (physics.md §6.5):
-/// V = π ∫ (a² − (z − zc)²) dz over the overlap.
-double slab_volume(double zc, double z1, double z2) {
-  const double lo = std::max(z1, zc - kRadius), hi = std::min(z2, zc + kRadius);
-  if (hi <= lo) return 0.0;
-  const double u1 = lo - zc, u2 = hi - zc;
-  return std::numbers::pi * (kRadius * kRadius * (u2 - u1) - (u2 * u2 * u2 - u1 * u1 * u1) / 3.0);
-}
-}  // namespace
 
 ProfileBin& Profile::at(std::int64_t k) {
   // 2^20 bins (≥ 1000 d at the smallest bin, 262000 d at the default 0.25 d; ~100 MB): beyond
@@ -77,7 +66,7 @@ void Profile::restore(io::BlobReader& r) {
 
 Recorder::Recorder(const Params& p, std::filesystem::path snapshot_dir)
     : p_(p), snap_dir_(std::move(snapshot_dir)), inertia_(p.particles.inertia_factor * kRadius * kRadius),
-      g_free_(p.output.g_free) {
+      g_free_(p.output.g_free), phase_(p) {
   const double A = p.drive.shape == DriveShape::none ? 0.0 : p.drive.amplitude;
   // Lab bins start at the lowest floor position; floor-frame bins at the floor.
   lab_ = Profile(p.output.profile_bin, -A);
@@ -103,10 +92,13 @@ void Recorder::sample(const Simulation& sim) {
   wall_.push_back(w.z);
   floor_imp_.push_back(sim.statistics().floor_impulse);
   side_imp_.push_back(sim.statistics().side_impulse);
+  bool strobe = false;
   if (p_.derived.period > 0) {
     const double cycles = t / p_.derived.period;
-    if (std::fabs(cycles - std::floor(cycles) - 0.25) < 1e-6) strobe_.push_back(static_cast<std::int64_t>(time_.size()) - 1);
+    strobe = std::fabs(cycles - std::floor(cycles) - 0.25) < 1e-6;
+    if (strobe) strobe_.push_back(static_cast<std::int64_t>(time_.size()) - 1);
   }
+  if (p_.output.phase) phase_.sample(sim, w, strobe);
 
   // Two-phase counts (physics.md §6.6) [PROPOSAL]: below z_cm; above it up to the cluster top,
   // the height below the first gap wider than g_free walking up from z_cm.
@@ -211,6 +203,7 @@ void Recorder::save(io::BlobWriter& w) const {
   w.put(field_samples_);
   w.put(field_);
   w.put(snap_k_);
+  if (p_.output.phase) phase_.save(w);
 }
 
 void Recorder::restore(io::BlobReader& r) {
@@ -230,6 +223,7 @@ void Recorder::restore(io::BlobReader& r) {
   r.get(field_);
   r.get(snap_k_);
   const std::size_t K = time_.size();
+  if (p_.output.phase) phase_.restore(r, K, strobe_.size());
   bool ok = zcm_.size() == K && wall_.size() == K && floor_imp_.size() == K && side_imp_.size() == K && n_below_.size() == K && n_solid_.size() == K * g_free_.size() &&
             g_free_ == p_.output.g_free && K <= static_cast<std::size_t>(p_.derived.samples) && field_samples_ >= 0 &&
             snap_k_ >= 0 && field_.size() % static_cast<std::size_t>(std::max(fnx_, 1)) == 0;

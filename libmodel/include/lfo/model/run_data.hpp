@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "lfo/model/phase.hpp"
 #include "lfo/model/spectrum.hpp"
 #include "lfo/model/twophase.hpp"
 
@@ -26,6 +27,7 @@ struct RunData {
   std::vector<std::vector<double>> n_solid;  ///< per g_free
   std::vector<double> g_free;
   BinnedProfile centred;           ///< ρ*(ζ), number density
+  PhaseData phase;                 ///< the phase observer's data (phase.present: recorded)
 
   TwoPhaseInput two_phase_input() const;
 };

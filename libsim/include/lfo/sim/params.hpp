@@ -17,11 +17,16 @@
 namespace lfo::sim {
 
 enum class SideBoundary { wall, periodic };
+/// The particle radius a = d/2 in units of the diameter d (physics.md §1.1): its one home.
+inline constexpr double kRadius = 0.5;
+
 enum class ZBoundary { open, periodic };
 enum class DriveShape { biparabolic, sine, none };
 /// Treatment of the tangential part of a TC-elastic collision (physics.md §5) [PROPOSAL].
 enum class TcTangential { smooth, rough_elastic, keep };
-enum class InitKind { lattice };
+/// lattice: a perturbed lattice (lattice.hpp); continue_run: the final state of a finished run
+/// (init.continue_from), for walks in S up and down (hysteresis).
+enum class InitKind { lattice, continue_run };
 /// Neighbour search of the engine (physics.md §9.2) [PROPOSAL: lists are this project's choice].
 enum class NeighbourSearch { lists, cells };
 /// Which of omega, strength (S), gamma (Γ) set the drive frequency in the config.
@@ -86,6 +91,7 @@ struct InitParams {
   double rotational_temperature = 0.0;  ///< I ⟨w_k²⟩ per component; 0: no initial spin
   std::optional<double> z0;       ///< lowest layer height [d]; unset: A + 1 (open box), a (periodic z)
   std::uint64_t seed = 1;
+  std::string continue_from;      ///< with kind = continue_run: the run folder whose final_state.bin starts this run
 
   bool operator==(const InitParams&) const = default;
 };
@@ -108,6 +114,8 @@ struct OutputParams {
   bool fields = true;              ///< record the 2-D (x, z) fields
   double field_bin = 1.0;          ///< bin side of the 2-D fields [d]
   double field_window = 0.0;       ///< averaging window of the fields from the transient's end, in the run's unit; 0: all
+  bool phase = true;               ///< record the phase-classification observer (physics.md §8)
+  double phase_window = 100.0;     ///< window of the phase observer's fields, in the run's unit
   /// Free-flight gap criteria g_free [d] for m_s (physics.md §6.6) [PROPOSAL]; the first is primary.
   std::vector<double> g_free = {1.0, 0.75, 1.5};
 
@@ -155,6 +163,7 @@ struct Derived {
   double checkpoint_interval = 0.0;  ///< [t_g]
   double snapshot_interval = 0.0;    ///< [t_g]
   double field_window = 0.0;         ///< [t_g]; 0: the whole measured window
+  double phase_window = 0.0;         ///< [t_g]
   std::int64_t samples = 0;   ///< samples in the measured window
   double memory_bytes = 0;    ///< estimated memory of the run (engine + recorded series) [bytes]
 

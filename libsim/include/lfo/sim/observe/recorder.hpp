@@ -10,6 +10,7 @@
 //   * The centred profile ρ*(ζ) = ⟨n(z − z_cm(t))⟩ (number units, §6.6).
 //   * 2-D fields in (x, z), averaged over y and the field window: density, velocity, T_g (Fig. 7).
 //   * Snapshots (legacy VTK, opened by ParaView as it is) every snapshot_interval.
+//   * The phase-classification observer (phase_observer.hpp), with output.phase.
 // Units: lengths in d, times in t_g, densities per d³, velocities in d/t_g; lab frame unless said.
 #pragma once
 
@@ -19,6 +20,7 @@
 #include <vector>
 
 #include "lfo/sim/io/blob.hpp"
+#include "lfo/sim/observe/phase_observer.hpp"
 #include "lfo/sim/params.hpp"
 
 namespace lfo::sim {
@@ -91,6 +93,8 @@ class Recorder {
   double field_z0() const { return fz0_; }
   const std::vector<FieldBin>& field() const { return field_; }  ///< row-major [z][x]
   std::int64_t snapshots_written() const { return snap_k_; }
+  /// The phase-classification observer (with output.phase), else null.
+  const PhaseObserver* phase() const { return p_.output.phase ? &phase_ : nullptr; }
 
   void save(io::BlobWriter& w) const;
   void restore(io::BlobReader& r);
@@ -113,6 +117,7 @@ class Recorder {
   std::vector<FieldBin> field_;
   // Snapshots.
   std::int64_t snap_k_ = 0;
+  PhaseObserver phase_;
   // Scratch (not state).
   std::vector<double> heights_;
 };
