@@ -51,6 +51,9 @@ if(LFO_BUILD_TOOLS)
   set_tests_properties(cli.sweep PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
   add_test(NAME cli.walk COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/walk.sh $<TARGET_FILE:lfo-sim> ${CMAKE_CURRENT_BINARY_DIR}/walk_work)
   set_tests_properties(cli.walk PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
+  add_test(NAME cli.phase COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/phase.sh $<TARGET_FILE:lfo-sim> $<TARGET_FILE:lfo-model>
+           ${CMAKE_CURRENT_BINARY_DIR}/phase_work)
+  set_tests_properties(cli.phase PROPERTIES TIMEOUT 180)
   add_test(NAME cli.figures COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/figures.sh $<TARGET_FILE:lfo-sim> $<TARGET_FILE:lfo-model>
            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/figures_work)
   set_tests_properties(cli.figures PROPERTIES TIMEOUT 180)

@@ -131,16 +131,18 @@ std::vector<std::string> expand_sweeps(const std::vector<std::string>& dirs, std
     std::size_t pending = 0;
     for (const auto& pt : m["points"])
       for (const auto& r : pt.value("runs", nlohmann::json::array())) {
-        if (r.value("status", "") != "finished") {
+        // The folder, not the manifest's status, says whether a run has finished: the manifest is
+        // written when a sweep starts and ends, and a sweep may be running.
+        const std::string dir = (fs::path(d) / r.value("dir", "")).string();
+        if (r.value("dir", "").empty() || !fs::exists(fs::path(dir) / "summary.json")) {
           ++pending;
           continue;
         }
-        const std::string dir = (fs::path(d) / r.value("dir", "")).string();
         out.push_back(dir);
         point_of[dir] = {{"point", pt.value("name", "")}, {"sweep_keys", pt.value("keys", nlohmann::json::object())}};
       }
     if (pending > 0)
-      std::cerr << "lfo-model: note: " << d << ": " << pending << " runs of the sweep are not finished (lfo-sim sweep completes them); fitted without them\n";
+      std::cerr << "lfo-model: note: " << d << ": " << pending << " runs of the sweep are not finished (lfo-sim sweep completes them); left out\n";
   }
   if (out.empty()) throw InputError("no finished run to fit");
   return out;

@@ -54,24 +54,24 @@ struct PhaseIndicators {
   double kurtosis = nan;    ///< κ of the stroboscopic kinetic energy (3 for a Gaussian)
 };
 
-/// The classifier's thresholds (physics.md §8 starting values). Names are the keys of
-/// `lfo-model phase --set NAME=VALUE` and of docs/phase.md.
+/// The classifier's thresholds: physics.md §8's starting values, four of them retuned on the runs
+/// docs/phase.md names (marked "tuned"). Names are the keys of `lfo-model phase --set NAME=VALUE`.
 struct PhaseThresholds {
   double gas_phi_max = 0.15;          ///< gas: φ_max below
   double gas_di = 1.2;                ///< gas: DI below
-  double convection_mean_flow = 0.05; ///< convection: K_mf above
+  double convection_mean_flow = 0.01; ///< convection: K_mf above (tuned; §8: 0.05)
   double convection_h = 0.15;         ///< convection: H above
   int convection_windows = 2;         ///< convection: consecutive windows with the same R ≥ 1
   double undulation_c2 = -0.5;        ///< undulations: C2 below
   double undulation_mode_share = 0.5; ///< undulations: the dominant x-mode's power share above
   double leidenfrost_di = 2.0;        ///< Leidenfrost: DI above
   double leidenfrost_lift = 3.0;      ///< Leidenfrost: z'_max − a above [d]
-  double leidenfrost_phi_bot = 0.2;   ///< Leidenfrost: φ_bot^max below
-  double leidenfrost_mean_flow = 0.02;///< Leidenfrost: K_mf below
+  double leidenfrost_phi_bot = 0.4;   ///< Leidenfrost: φ_bot^max below (tuned; §8: 0.2)
+  double leidenfrost_mean_flow = 0.01;///< Leidenfrost: K_mf below (tuned; §8: 0.02)
   double leidenfrost_h = 0.1;         ///< Leidenfrost: H below (boxes with l_x ≥ min_width_h)
   double bursts_kurtosis = 5.0;       ///< bursts: κ above (otherwise a bouncing bed)
   double bed_phi_bot = 0.4;           ///< bouncing bed: φ_bot^max above
-  double bed_di = 1.5;                ///< bouncing bed: DI below
+  double bed_di = 1000.0;             ///< bouncing bed: DI below (tuned: off; §8: 1.5)
   double min_width_h = 10.0;          ///< H (and so convection) only counts for l_x ≥ this [d]
   double dense_half_width = 3.0;      ///< the dense layer |z' − z'_max| < this [d]
   int smoothing_bins = 5;             ///< running mean of V_z(x) before counting sign changes
