@@ -1,0 +1,75 @@
+#!/usr/bin/python3
+"""Estimates a full study set's run time from its quick set (issue #14): the quick runs' measured
+cost per drive period (summary.json wall_seconds over transient + measured periods), times the
+full set's periods and seeds; box widths the quick set lacks are scaled from its widest box by N.
+
+    /usr/bin/python3 data/studies/estimate_full_set.py QUICK_SWEEP_DIR FULL_SPEC.toml
+"""
+import glob
+import json
+import os
+import sys
+import tomllib
+
+
+def flat(t, prefix=""):
+    out = {}
+    for k, v in t.items():
+        if isinstance(v, dict):
+            out.update(flat(v, prefix + k + "."))
+        else:
+            out[prefix + k] = v
+    return out
+
+
+def main():
+    quick, spec = sys.argv[1], sys.argv[2]
+    with open(spec, "rb") as f:
+        s = tomllib.load(f)
+    for sec in ("set", "grid"):
+        s[sec] = flat(s.get(sec, {}))
+    seeds = s["seeds"]
+    nseeds = len(seeds) if isinstance(seeds, list) else int(seeds.split("-")[1]) - int(seeds.split("-")[0]) + 1
+    full_periods = s["set"]["run.periods"] + s["set"].get("run.transient_periods", 0)
+    cost = {}  # (lx, S) -> core-seconds per period
+    for summ in glob.glob(os.path.join(quick, "*", "seed-*", "summary.json")):
+        d = os.path.dirname(summ)
+        j = json.load(open(summ))
+        cfg = open(os.path.join(d, "config.toml")).read()
+        lx = float(cfg.split("[box]")[1].split("lx = ")[1].split("\n")[0])
+        S = float(cfg.split("strength = ")[1].split("\n")[0])
+        cost[(lx, S)] = j["wall_seconds"] / j["sim_periods"]
+    grid = s.get("grid", {})
+    lxs = grid.get("box.lx", [s["set"].get("box.lx", 5.0)])
+    Ss = grid.get("drive.strength") or s.get("walk", {}).get("values")
+    steps = 1
+    if "walk" in s:
+        steps = 2 if s["walk"].get("direction", "up-down") in ("up-down", "down-up") else 1
+    import math
+    total, longest, missing = 0.0, 0.0, []
+    for lx in lxs:
+        chain = 0.0
+        for S in Ss:
+            known = [k for k in cost if k[1] == S] or [k for k in cost if abs(math.log(k[1] / S)) == min(abs(math.log(q[1] / S)) for q in cost)]
+            if (lx, S) in cost:
+                c = cost[(lx, S)]
+            elif known:
+                # Nearest S in log (the same S where the quick set has it), the widest such box,
+                # scaled by N ∝ l_x at fixed F and l_y.
+                ref = max(known, key=lambda k: k[0])
+                c = cost[ref] * lx / ref[0]
+                missing.append((lx, S))
+            run = c * full_periods
+            total += run * nseeds * steps
+            chain += run * steps
+            longest = max(longest, run)
+        if "walk" in s:
+            longest = max(longest, chain)  # a walk's steps run one after another
+    unit = "walk chain" if "walk" in s else "run"
+    print(f"{spec}: {len(lxs)} widths x {len(Ss)} S{' x 2 legs' if steps == 2 else ''} x {nseeds} seeds x {full_periods:g} T:"
+          f" {total / 3600:.1f} core-hours = {total / 3600 / 2:.1f} h on 2 cores; on a 64-core node max({total / 3600 / 64:.2f} h,"
+          f" the longest {unit} {longest / 3600:.2f} h)" + (f"; {len(missing)} points costed from a neighbouring quick point" if missing else ""))
+
+
+if __name__ == "__main__":
+    main()
