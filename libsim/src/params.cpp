@@ -8,7 +8,7 @@
 #include <numbers>
 #include <unistd.h>
 
-#include "lfo/sim/config.hpp"
+#include "lfo/sim/errors.hpp"
 #include "lfo/sim/drive.hpp"
 #include "lfo/sim/lattice.hpp"
 

@@ -13,15 +13,10 @@
 #include <variant>
 #include <vector>
 
+#include "lfo/sim/errors.hpp"
 #include "lfo/sim/params.hpp"
 
 namespace lfo::sim {
-
-/// Bad input: one line that names the key, the value and the allowed range.
-class ConfigError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 /// Parses TOML text into validated parameters. `overrides` are "section.key=value" strings
 /// (the command line's --set); a value is read as TOML (number, bool, "string", [array]) and,
