@@ -13,6 +13,7 @@ Every run is labelled by `lfo-model phase` (default thresholds, or --set NAME=VA
   fields.png          density with velocity arrows (floor frame, all windows pooled) of the most
                       convective run and of one run of each other state (at most 4 panels)
   snapshots.png       the last snapshot of one run per state, x-z, coloured by kinetic energy
+  phi_bot.png         φ_bot(p) over two periods of the runs of the commonest amplitude and width
 and phase_figures.json (which runs made each figure). Needs Debian's python3-numpy, -matplotlib, -h5py.
 """
 import argparse
@@ -86,6 +87,28 @@ def phase_diagram(rows, out):
     fig.tight_layout()
     fig.savefig(out, dpi=120)
     plt.close(fig)
+
+
+def phi_bot(rows, out):
+    """φ_bot(p) over two periods of every run of one amplitude and width, coloured by label."""
+    A = max({r["A"] for r in rows}, key=lambda a: sum(r["A"] == a for r in rows))
+    lxs = [r["lx"] for r in rows if r["A"] == A]
+    lx = max(set(lxs), key=lxs.count)
+    sub = sorted([r for r in rows if r["A"] == A and r["lx"] == lx and not r["leg"]], key=lambda r: r["S"])
+    if not sub:
+        return []
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for r in sub:
+        g = h5py.File(os.path.join(r["dir"], "run.h5"), "r")["phase"]
+        ax.plot(g["phase"][()], g["phi_bot"][()], color=COLOURS[r["phase"]], label=f"S = {r['S']:g} ({r['phase'].replace('_', ' ')})")
+    ax.set_xlabel("phase (t mod 2T)/T")
+    ax.set_ylabel("φ_bot: packing fraction of z' ∈ [a, a + 2]")
+    ax.set_title(f"A = {A:g} d, $l_x$ = {lx:g} d: a bed lands as a solid (≈ 0.6), a floating cluster is only brushed", fontsize=8)
+    ax.legend(fontsize=6, ncol=2)
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return [r["dir"] for r in sub]
 
 
 def pooled_field(run):
@@ -178,6 +201,7 @@ def main():
     phase_diagram(rows, os.path.join(a.out, "phase_diagram.png"))
     made["fields.png"] = fields(rows, os.path.join(a.out, "fields.png"))
     made["snapshots.png"] = snapshots(rows, os.path.join(a.out, "snapshots.png"))
+    made["phi_bot.png"] = phi_bot(rows, os.path.join(a.out, "phi_bot.png"))
     made["labels"] = {r["dir"]: r["phase"] for r in rows}
     with open(os.path.join(a.out, "phase_figures.json"), "w") as f:
         json.dump(made, f, indent=1)

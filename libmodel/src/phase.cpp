@@ -43,12 +43,19 @@ LayerStats layer_stats(const PhaseData& d, double z_max, const PhaseThresholds& 
     }
   }
   if (thermal > 0) s.mean_flow = flow / thermal;
-  if (nx >= 2) {
+  // H over the bins whose x range keeps a from the side walls: a bin touching a wall holds
+  // centres over only part of its width, and would read low in every state.
+  std::vector<double> inner;
+  for (std::size_t ix = 0; ix < nx; ++ix) {
+    const double x0 = static_cast<double>(ix) * d.bin, x1 = x0 + d.bin;
+    if (!d.x_walls || (x0 >= kA - 1e-9 && x1 <= d.lx - kA + 1e-9)) inner.push_back(col[ix]);
+  }
+  if (inner.size() >= 2) {
     double m = 0, v = 0;
-    for (double c : col) m += c;
-    m /= static_cast<double>(nx);
-    for (double c : col) v += (c - m) * (c - m);
-    if (m > 0) s.inhomogeneity = std::sqrt(v / static_cast<double>(nx)) / m;
+    for (double c : inner) m += c;
+    m /= static_cast<double>(inner.size());
+    for (double c : inner) v += (c - m) * (c - m);
+    if (m > 0) s.inhomogeneity = std::sqrt(v / static_cast<double>(inner.size())) / m;
   }
   // Rolls: sign changes of the running mean of V_z(x) in the row holding z'_max, ignoring speeds
   // below roll_noise √(3 T_g) of the layer (sampling noise).
@@ -287,16 +294,26 @@ PhaseIndicators phase_indicators(const PhaseData& d, const PhaseThresholds& t) {
     }
   }
 
-  // Intermittency: kurtosis of the stroboscopic kinetic energy.
-  const auto& e = d.strobe_kinetic;
-  if (e.size() >= 4) {
+  // Intermittency: kurtosis of the stroboscopic kinetic energy, of the whole series and of each
+  // of W equal parts (W = the observer's windows). The rule reads the smallest part: eruptions
+  // recur in every window, while a transient not yet relaxed lifts only the first.
+  auto kurtosis = [](const double* e, std::size_t n) {
+    if (n < 4) return PhaseIndicators::nan;
     double m = 0;
-    for (double x : e) m += x;
-    m /= static_cast<double>(e.size());
+    for (std::size_t k = 0; k < n; ++k) m += e[k];
+    m /= static_cast<double>(n);
     double m2 = 0, m4 = 0;
-    for (double x : e) m2 += (x - m) * (x - m), m4 += (x - m) * (x - m) * (x - m) * (x - m);
-    m2 /= static_cast<double>(e.size()), m4 /= static_cast<double>(e.size());
-    if (m2 > 0) ind.kurtosis = m4 / (m2 * m2);
+    for (std::size_t k = 0; k < n; ++k) m2 += (e[k] - m) * (e[k] - m), m4 += (e[k] - m) * (e[k] - m) * (e[k] - m) * (e[k] - m);
+    m2 /= static_cast<double>(n), m4 /= static_cast<double>(n);
+    return m2 > 0 ? m4 / (m2 * m2) : PhaseIndicators::nan;
+  };
+  const auto& e = d.strobe_kinetic;
+  ind.kurtosis_all = kurtosis(e.data(), e.size());
+  const std::size_t parts = std::max<std::size_t>(1, W);
+  for (std::size_t k = 0; k < parts; ++k) {
+    const std::size_t a = k * e.size() / parts, b = (k + 1) * e.size() / parts;
+    const double kk = kurtosis(e.data() + a, b - a);
+    if (finite(kk) && !(kk >= ind.kurtosis)) ind.kurtosis = kk;
   }
   return ind;
 }

@@ -85,6 +85,10 @@ std::string read_string_attr(hid_t file, const char* name) {
 void read_phase(hid_t file, const std::string& where, RunData& r) {
   PhaseData& d = r.phase;
   d.lx = r.lx, d.ly = r.ly;
+  // Periodic in x: the [box] section of the config says x = "periodic".
+  const auto box = r.config.find("[box]");
+  const auto next = box == std::string::npos ? box : r.config.find("\n[", box + 1);
+  d.x_walls = box == std::string::npos || r.config.substr(box, next - box).find("x = \"periodic\"") == std::string::npos;
   d.phi_floor.centre = read_doubles(file, "/profiles/floor/z", where);
   d.phi_floor.value = read_doubles(file, "/profiles/floor/packing_fraction", where);
   d.phi_floor.bin = d.phi_floor.centre.size() > 1 ? d.phi_floor.centre[1] - d.phi_floor.centre[0] : 0.0;

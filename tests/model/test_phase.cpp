@@ -149,6 +149,27 @@ TEST(PhaseIndicatorsFromData, PeriodDoublingAndKurtosis) {
   EXPECT_NEAR(i.kurtosis, 3.0, 0.15);  // 4σ
 }
 
+TEST(PhaseIndicatorsFromData, ATransientInTheFirstWindowIsNoBurst) {
+  // Gaussian energies (κ = 3) whose first 2% are 3× higher (a state still relaxing): the whole
+  // series has κ ≫ 5, every one of the three windows but the first has κ ≈ 3, and the rule reads
+  // the smallest, so the bed stays a bed. Recurring eruptions (one in 50 samples, in every
+  // window) keep κ > 5 in each window and make bursts.
+  PhaseData d = constructed(20, 0.9, [](double) { return 0.0; });
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> gauss(100.0, 5.0);
+  for (int k = 0; k < 3000; ++k) d.strobe_kinetic.push_back(gauss(rng) * (k < 60 ? 3.0 : 1.0));
+  PhaseIndicators i = phase_indicators(d);
+  EXPECT_GT(i.kurtosis_all, 5.0);
+  EXPECT_NEAR(i.kurtosis, 3.0, 0.5);  // 1000 normals: κ = 3 ± 0.15 (1σ); ±0.5 is > 3σ
+  i.phi_bot_max = 0.6, i.density_inversion = 1.2, i.lift = 2, i.phi_max = 0.6, i.c2 = 0, i.x_mode_share = 0.1;
+  EXPECT_EQ(classify(i, 20.0).phase, Phase::bouncing_bed);
+  for (std::size_t k = 0; k < d.strobe_kinetic.size(); ++k) d.strobe_kinetic[k] = gauss(rng) * (k % 50 == 7 ? 3.0 : 1.0);
+  PhaseIndicators j = phase_indicators(d);
+  EXPECT_GT(j.kurtosis, 5.0);
+  j.phi_bot_max = 0.6, j.density_inversion = 1.2, j.lift = 2, j.phi_max = 0.6, j.c2 = 0, j.x_mode_share = 0.1;
+  EXPECT_EQ(classify(j, 20.0).phase, Phase::bursts);
+}
+
 TEST(PhaseIndicatorsFromData, RefusesARunWithoutTheObserver) {
   PhaseData d;
   EXPECT_THROW(phase_indicators(d), InputError);

@@ -33,7 +33,8 @@ inline nlohmann::json phase_indicators_json(const lfo::model::PhaseIndicators& i
           {"c2", num(i.c2)},
           {"x_mode", i.x_mode},
           {"x_mode_share", num(i.x_mode_share)},
-          {"kurtosis", num(i.kurtosis)}};
+          {"kurtosis", num(i.kurtosis)},
+          {"kurtosis_all", num(i.kurtosis_all)}};
 }
 
 /// `phase`, `phase_rule`, `phase_indicators`, `rolls` (the keys of summary.json).

@@ -20,6 +20,7 @@ namespace lfo::model {
 struct PhaseData {
   bool present = false;              ///< false: the run recorded no phase observer
   double lx = 0, ly = 0;             ///< box [d]
+  bool x_walls = true;               ///< side walls in x (false: periodic in x)
   BinnedProfile phi_floor;           ///< time-averaged packing fraction φ(z'), floor frame
   std::vector<double> phi_bot;       ///< φ in z' ∈ [a, a + 2] per phase bin (lfo-sim: 40 bins over 2T)
   double bin = 1.0;                  ///< side of the (x, z') field bins [d]
@@ -42,7 +43,8 @@ struct PhaseIndicators {
   double bed_doubling = nan;  ///< lag-1 correlation of the stroboscopic mean bed height: −1 for a bed bouncing with period 2T
   double density_inversion = nan;  ///< DI = φ_max/φ_bot
   double lift = nan;        ///< z'_max − a [d]
-  double inhomogeneity = nan;      ///< H = std_x φ(x)/mean_x φ(x) over the dense layer |z' − z'_max| < 3
+  double inhomogeneity = nan;      ///< H = std_x φ(x)/mean_x φ(x) over the dense layer |z' − z'_max| < 3, without
+                                   ///< the bins that reach within a of a side wall (their centres have less room)
   double mean_flow = nan;   ///< K_mf = ⟨|V|²⟩/⟨3 T_g/m⟩ over the dense layer
   int rolls = 0;            ///< R: sign changes of the smoothed V_z(x) at z'_max (whole window)
   std::vector<double> window_mean_flow, window_inhomogeneity;  ///< per window
@@ -51,10 +53,11 @@ struct PhaseIndicators {
   double c2 = nan;          ///< period-doubling correlation ⟨δh(x,n) δh(x,n+1)⟩/⟨δh²⟩
   int x_mode = 0;           ///< dominant nonzero x-Fourier mode k of δh (k waves across l_x)
   double x_mode_share = nan;  ///< its share of the δh power
-  double kurtosis = nan;    ///< κ of the stroboscopic kinetic energy (3 for a Gaussian)
+  double kurtosis = nan;    ///< κ of the stroboscopic kinetic energy (3 for a Gaussian): the smallest over the windows
+  double kurtosis_all = nan;  ///< κ of the whole stroboscopic series
 };
 
-/// The classifier's thresholds: physics.md §8's starting values, four of them retuned on the runs
+/// The classifier's thresholds: physics.md §8's starting values, six of them retuned on the runs
 /// docs/phase.md names (marked "tuned"). Names are the keys of `lfo-model phase --set NAME=VALUE`.
 struct PhaseThresholds {
   double gas_phi_max = 0.15;          ///< gas: φ_max below
@@ -66,11 +69,11 @@ struct PhaseThresholds {
   double undulation_mode_share = 0.5; ///< undulations: the dominant x-mode's power share above
   double leidenfrost_di = 2.0;        ///< Leidenfrost: DI above
   double leidenfrost_lift = 3.0;      ///< Leidenfrost: z'_max − a above [d]
-  double leidenfrost_phi_bot = 0.4;   ///< Leidenfrost: φ_bot^max below (tuned; §8: 0.2)
+  double leidenfrost_phi_bot = 0.5;   ///< Leidenfrost: φ_bot^max below (tuned; §8: 0.2)
   double leidenfrost_mean_flow = 0.01;///< Leidenfrost: K_mf below (tuned; §8: 0.02)
-  double leidenfrost_h = 0.1;         ///< Leidenfrost: H below (boxes with l_x ≥ min_width_h)
+  double leidenfrost_h = 0.15;        ///< Leidenfrost: H below, boxes with l_x ≥ min_width_h (tuned; §8: 0.1)
   double bursts_kurtosis = 5.0;       ///< bursts: κ above (otherwise a bouncing bed)
-  double bed_phi_bot = 0.4;           ///< bouncing bed: φ_bot^max above
+  double bed_phi_bot = 0.5;           ///< bouncing bed: φ_bot^max above (tuned; §8: 0.4)
   double bed_di = 1000.0;             ///< bouncing bed: DI below (tuned: off; §8: 1.5)
   double min_width_h = 10.0;          ///< H (and so convection) only counts for l_x ≥ this [d]
   double dense_half_width = 3.0;      ///< the dense layer |z' − z'_max| < this [d]
