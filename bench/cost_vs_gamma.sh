@@ -2,11 +2,14 @@
 # The engine's cost per drive period against Γ (issue #12 item 1; docs/performance.md): the column
 # (l_x = l_y = 5, F = 12, paper parameters) at A = 1 and 4, Γ = S/A from 1.1 to 16, 20 periods
 # after 10 from the lattice. Events per period are the machine-independent cost; wall seconds are
-# this machine's (run it on an idle machine, or pinned: chrt -f 50 taskset -c 0). A run that has
-# not finished within CAP seconds is stopped (SIGTERM checkpoints it) and reported as such.
-#   bash bench/cost_vs_gamma.sh build/tools/lfo-sim [CAP=60] [WORK=/tmp/lfo-cost]
+# this machine's (on an idle machine; PIN="nice -n -10 taskset -c 0" puts each run on core 0 ahead of
+# niced work. Not chrt -f: a real-time run pinned to one core starves its own signal handler, so the
+# SIGTERM of the cap is never acted on).
+# A run that has not finished within CAP seconds is stopped (SIGTERM checkpoints it) and reported
+# with how far it got.
+#   PIN="nice -n -10 taskset -c 0" bash bench/cost_vs_gamma.sh build/tools/lfo-sim [CAP=60] [WORK=/tmp/lfo-cost]
 set -uo pipefail
-SIM=$1
+SIM=$(realpath "$1")
 CAP=${2:-60}
 WORK=${3:-/tmp/lfo-cost}
 rm -rf "$WORK"; mkdir -p "$WORK"; cd "$WORK"
@@ -15,7 +18,7 @@ for A in 1 4; do
   for G in 1.1 1.5 2 2.5 3 4 6 8 12 16; do
     S=$(awk "BEGIN{print $G * $A}")
     d=A${A}_G$G
-    timeout -s TERM "$CAP" "$SIM" run --out "$d" --set drive.amplitude=$A --set drive.strength=$S --set run.periods=20 \
+    timeout -s TERM "$CAP" ${PIN:-} "$SIM" run --out "$d" --set drive.amplitude=$A --set drive.strength=$S --set run.periods=20 \
       --set run.transient_periods=10 --set run.checkpoint_interval=0 --set output.phase=false --set output.fields=false --quiet 2>"$d.err"
     if [ -f "$d/summary.json" ]; then
       /usr/bin/python3 - "$d/summary.json" "$A" "$G" "$S" <<'PY'

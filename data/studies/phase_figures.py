@@ -123,12 +123,15 @@ def pooled_field(run):
     return g["x"][()], g["z"][()], tot / w.sum(), vx, vz
 
 
-def fields(rows, out):
+def fields(rows, out, chosen=None):
     conv = sorted([r for r in rows if r["phase"] == "convection"], key=lambda r: -(r["phase_indicators"]["mean_flow"] or 0))
     picks = conv[:1]
     for s in STATES:
         if s != "convection" and len(picks) < 4:
             picks += [r for r in rows if r["phase"] == s][:1]
+    if chosen:  # the runs asked for, in the order given
+        by_dir = {os.path.normpath(r["dir"]): r for r in rows}
+        picks = [by_dir[os.path.normpath(c)] for c in chosen if os.path.normpath(c) in by_dir]
     if not picks:
         return []
     fig, axes = plt.subplots(1, len(picks), figsize=(4.2 * len(picks), 4.5), squeeze=False)
@@ -146,7 +149,7 @@ def fields(rows, out):
         ax.set_xlabel("x [d]")
         ax.set_ylabel("z' = z − $z_w$ [d]")
         ax.set_title(f"{r['phase'].replace('_', ' ')}: A = {r['A']:g}, S = {r['S']:g}, $l_x$ = {r['lx']:g}", fontsize=8)
-    fig.suptitle("mean velocity (arrows, floor frame) over density, all windows pooled", fontsize=9)
+    fig.suptitle("mean velocity (arrows, floor frame, scaled per panel) over density, all windows pooled", fontsize=9)
     fig.tight_layout()
     fig.savefig(out, dpi=120)
     plt.close(fig)
@@ -192,6 +195,7 @@ def main():
     ap.add_argument("--lfo-model", default="lfo-model")
     ap.add_argument("--out", default="docs/figures/phase")
     ap.add_argument("--set", action="append", default=[], help="a classifier threshold NAME=VALUE (repeatable)")
+    ap.add_argument("--fields", nargs="+", default=[], help="run folders to show in fields.png (default: the most convective run and one run of each other state)")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     rows = [r for s in a.sweeps for r in label_runs(a.lfo_model, s, a.set)]
@@ -199,7 +203,7 @@ def main():
         sys.exit("phase_figures.py: no finished run in the sweeps")
     made = {"phase_diagram.png": [r["dir"] for r in rows], "thresholds": a.set}
     phase_diagram(rows, os.path.join(a.out, "phase_diagram.png"))
-    made["fields.png"] = fields(rows, os.path.join(a.out, "fields.png"))
+    made["fields.png"] = fields(rows, os.path.join(a.out, "fields.png"), a.fields)
     made["snapshots.png"] = snapshots(rows, os.path.join(a.out, "snapshots.png"))
     made["phi_bot.png"] = phi_bot(rows, os.path.join(a.out, "phi_bot.png"))
     made["labels"] = {r["dir"]: r["phase"] for r in rows}
