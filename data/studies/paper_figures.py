@@ -9,10 +9,14 @@ Each SWEEP_DIR is an `lfo-sim sweep` folder (e.g. runs/column-quick, runs/width-
   fig3b_spectra.png   the ensemble-averaged spectra of several S (A = 1), with each fitted ω₀
   fig4_lfo.png        ω₀ (fit), I₀, A₀ against S per amplitude and per width
   fig6_models.png     ω₀ of the simulation beside the continuum, thermodynamic and cushion models
-  fig1b_profiles.png  φ(z) and T_g(z) in the floor frame for three (A, S)
+  fig1b_profiles.png  φ(z) and T_g(z) in the floor frame for three (A, S) (l_x = 50 where a sweep
+                      has it: data/studies/fig1b-profiles.toml; else the column)
+  fig5_snapshots.png  snapshots at an LFO's minimum and maximum, coloured by kinetic energy, from the
+                      run with the most snapshots (data/studies/fig5-snapshots.toml)
 and figures.json (which runs made each figure). Needs Debian's python3-numpy, -matplotlib, -h5py.
 """
 import argparse
+import glob
 import json
 import os
 import subprocess
@@ -37,7 +41,7 @@ def fit_sweep(lfo_model, sweep):
     rows = d if isinstance(d, list) else d["ensembles"]
     for r in rows:
         r["sweep"] = sweep
-        r["lx"] = r.get("sweep_keys", {}).get("box.lx", 5.0)
+        r["lx"] = r.get("lx", r.get("sweep_keys", {}).get("box.lx", 5.0))
     return rows
 
 
@@ -171,7 +175,9 @@ def fig3a(rows, out):
 
 
 def fig1b(rows, out):
-    cand = sorted([r for r in rows if r["lx"] == 5.0], key=lambda r: (val(r, "A"), val(r, "S")))
+    # The paper's box (l_x = 50) where a sweep has it (data/studies/fig1b-profiles.toml), else the column.
+    lx = 50.0 if any(r["lx"] == 50.0 for r in rows) else 5.0
+    cand = sorted([r for r in rows if r["lx"] == lx], key=lambda r: (val(r, "A"), val(r, "S")))
     pick = []
     for A in sorted({val(r, "A") for r in cand}):
         g = [r for r in cand if val(r, "A") == A]
@@ -188,13 +194,71 @@ def fig1b(rows, out):
             T = f["/profiles/floor/temperature"][:]
         lab = f"A = {val(r, 'A'):g}, S = {val(r, 'S'):g}"
         ax[0].plot(phi, z, label=lab)
-        ax[1].semilogx(np.where(np.isfinite(T) & (T > 0), T, np.nan), z, label=lab)
+        # T_g where the bins hold matter (φ > 10⁻³): above the column a few particles make noise.
+        ax[1].semilogx(np.where(np.isfinite(T) & (T > 0) & (phi > 1e-3), T, np.nan), z, label=lab)
         used.append(d)
     ax[0].set_xlabel("φ (packing fraction)"), ax[1].set_xlabel("T_g [m d²/t_g²]")
     for a in ax:
         a.set_ylabel("z − z_w [d] (floor frame)"), a.grid(True, alpha=0.3), a.legend(fontsize=7)
-    fig.suptitle("Paper Fig. 1b: profiles (here the 5×5 column; the paper's are at l_x = 50)", fontsize=10)
+    where = "l_x = 50, l_y = 5 as in the paper" if lx == 50.0 else "here the 5×5 column; the paper's are at l_x = 50"
+    fig.suptitle(f"Paper Fig. 1b: profiles, floor frame, F = 12 ({where})", fontsize=10)
     fig.tight_layout()
+    fig.savefig(out, dpi=100)
+    plt.close(fig)
+    return used
+
+
+def read_vtk(path):
+    lines = open(path).read().split("\n")
+    t = float(lines[1].split("t = ")[1].split()[0])
+    n = int(lines[4].split()[1])
+    pts = np.array([list(map(float, l.split())) for l in lines[5:5 + n]])
+    k = lines.index("SCALARS kinetic_energy double 1")
+    return t, pts, np.array([float(v) for v in lines[k + 2:k + 2 + n]])
+
+
+def fig5(rows, out):
+    """Snapshots at the minimum and maximum of an LFO (paper Fig. 7 d, e) from the run with the
+    most snapshots (data/studies/fig5-snapshots.toml), coloured by kinetic energy."""
+    best, snaps = None, []
+    for r in rows:
+        for d in run_dirs(r):
+            s = sorted(glob.glob(os.path.join(d, "snapshots", "*.vtk")))
+            if len(s) > len(snaps):
+                best, snaps = (r, d), s
+    if len(snaps) < 20:
+        return []
+    r, d = best
+    with h5py.File(os.path.join(d, "run.h5"), "r") as f:
+        t = f["/series/time"][:]
+        z = f["/series/z_cm"][:]
+        T = float(f.attrs["period"])
+    # z_cm smoothed over one drive period (the LFO is slower), then its extremes.
+    w = max(1, int(round(T / (t[1] - t[0]))))
+    zs = np.convolve(z, np.ones(w) / w, mode="same")
+    inner = slice(w, len(zs) - w)
+    tt, zz = t[inner], zs[inner]
+    times = [read_vtk(s)[0] for s in snaps]
+    pick = {"minimum": tt[np.argmin(zz)], "maximum": tt[np.argmax(zz)]}
+    fig = plt.figure(figsize=(12, 5))
+    axz = fig.add_subplot(1, 3, 1)
+    axz.plot(t, z, lw=0.6, color="tab:cyan", label="z_cm(t)")
+    axz.plot(tt, zz, lw=1.4, color="k", label="averaged over one period")
+    used = []
+    for k, (name, tm) in enumerate(pick.items()):
+        j = int(np.argmin(np.abs(np.array(times) - tm)))
+        ts, pts, ke = read_vtk(snaps[j])
+        axz.axvline(ts, color="tab:red" if name == "maximum" else "tab:blue", ls="--")
+        ax = fig.add_subplot(1, 3, 2 + k)
+        sc = ax.scatter(pts[:, 0], pts[:, 2], c=np.log10(np.maximum(ke, 1e-6)), s=10, cmap="inferno", vmin=-1, vmax=3)
+        ax.set_title(f"LFO {name}: t = {ts:.1f} t_g", fontsize=9)
+        ax.set_xlabel("x [d]"), ax.set_ylim(-2, 45)
+        if k == 0:
+            ax.set_ylabel("z [d] (lab)")
+        used.append(snaps[j])
+    fig.colorbar(sc, ax=fig.axes[1:], label="log10 kinetic energy [m d²/t_g²]")
+    axz.set_xlabel("t [t_g]"), axz.set_ylabel("z_cm [d]"), axz.legend(fontsize=7)
+    fig.suptitle(f"Paper Fig. 7 d, e: snapshots at an LFO's extremes, A = {val(r, 'A'):g}, S = {val(r, 'S'):g}, l_x = {r['lx']:g}", fontsize=10)
     fig.savefig(out, dpi=100)
     plt.close(fig)
     return used
@@ -217,6 +281,7 @@ def main():
     p = os.path.join(a.out, "fig3b_spectra.png"); made[p] = fig3b(rows, p)
     p = os.path.join(a.out, "fig3a_zcm.png"); made[p] = fig3a(rows, p)
     p = os.path.join(a.out, "fig1b_profiles.png"); made[p] = fig1b(rows, p)
+    p = os.path.join(a.out, "fig5_snapshots.png"); made[p] = fig5(rows, p)
     runs = {r["point"]: r["runs"] for r in rows}
     with open(os.path.join(a.out, "figures.json"), "w") as f:
         json.dump({"sweeps": a.sweeps, "figures": {os.path.basename(k): v for k, v in made.items()}, "runs_per_point": runs}, f, indent=2)

@@ -73,6 +73,8 @@ nlohmann::json to_json(const EnsembleAnalysis& a) {
   g["seeds"] = a.seeds;
   g["S"] = num(a.S);
   g["A"] = a.A;
+  g["lx"] = a.lx;
+  g["ly"] = a.ly;
   g["omega_f"] = a.omega_f;
   g["omega0_unit"] = "rad/t_g";
   g["resampling"] = a.resampling == Resampling::jackknife ? "jackknife" : "bootstrap";
