@@ -5,7 +5,6 @@
 #include <limits>
 #include <stdexcept>
 
-#include "lfo/sim/simulation.hpp"
 #include "observe/slab.hpp"
 
 namespace lfo::sim::observe {
@@ -17,9 +16,10 @@ PhaseObserver::PhaseObserver(const Params& p)
   kinetic_.reserve(static_cast<std::size_t>(p.derived.samples));
 }
 
-void PhaseObserver::sample(const Simulation& sim, const WallState& w, bool strobe) {
-  const std::size_t n = sim.size();
-  const double t = sim.time();
+void PhaseObserver::sample(const SampleView& s, bool strobe) {
+  const std::size_t n = s.r.size();
+  const double t = s.t;
+  const WallState& w = s.wall;
   double kinetic = 0.0, slab = 0.0;
   // The window of this sample; a new one starts empty (rows grow with the particles' heights).
   const auto wk = static_cast<std::size_t>(std::max(0.0, std::floor((t - p_.derived.transient) / window_ * (1.0 + 1e-12))));
@@ -28,7 +28,7 @@ void PhaseObserver::sample(const Simulation& sim, const WallState& w, bool strob
   ++window_n_[wk];
   if (strobe) column_z_.assign(static_cast<std::size_t>(nx_), {});
   for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 r = sim.position(i), v = sim.velocity(i), om = sim.angular_velocity(i);
+    const Vec3 &r = s.r[i], &v = s.v[i], &om = s.w[i];
     kinetic += 0.5 * norm2(v) + 0.5 * inertia_ * norm2(om);
     const double zf = r.z - w.z;  // floor frame
     slab += slab_volume(zf, kRadius, kRadius + 2.0);
@@ -57,9 +57,9 @@ void PhaseObserver::sample(const Simulation& sim, const WallState& w, bool strob
       }
       const std::size_t half = col.size() / 2;
       std::nth_element(col.begin(), col.begin() + static_cast<std::ptrdiff_t>(half), col.end());
-      double s = 0.0;
-      for (std::size_t k = half; k < col.size(); ++k) s += col[k];
-      bed_height_.push_back(s / static_cast<double>(col.size() - half));
+      double sum = 0.0;
+      for (std::size_t k = half; k < col.size(); ++k) sum += col[k];
+      bed_height_.push_back(sum / static_cast<double>(col.size() - half));
     }
   }
 }

@@ -32,17 +32,24 @@ ProfileBin& Profile::at(std::int64_t k) {
 
 void Profile::add(double z, double vx, double vy, double vz, double Iw2, bool with_volume) {
   const auto k = static_cast<std::int64_t>(std::floor((z - origin_) / bin_));
-  ProfileBin& b = at(k);
+  std::int64_t lo = k, hi = k, k1 = 0, k2 = -1;
+  if (with_volume) {
+    k1 = static_cast<std::int64_t>(std::floor((z - kRadius - origin_) / bin_));
+    k2 = static_cast<std::int64_t>(std::floor((z + kRadius - origin_) / bin_));
+    lo = std::min(lo, k1), hi = std::max(hi, k2);
+  }
+  // Grow the range only when a bin lies outside it (at() checks and extends), then index the bins
+  // directly: the same sums in the same order as bin-by-bin at(), 13% fewer instructions of the
+  // whole column run (callgrind).
+  if (bins_.empty() || lo < first_ || hi >= first_ + static_cast<std::int64_t>(bins_.size())) at(lo), at(hi);
+  ProfileBin& b = bins_[static_cast<std::size_t>(k - first_)];
   b.count += 1;
   b.vx += vx, b.vy += vy, b.vz += vz;
   b.v2 += vx * vx + vy * vy + vz * vz;
   b.Iw2 += Iw2;
-  if (!with_volume) return;
-  const auto k1 = static_cast<std::int64_t>(std::floor((z - kRadius - origin_) / bin_));
-  const auto k2 = static_cast<std::int64_t>(std::floor((z + kRadius - origin_) / bin_));
   for (std::int64_t m = k1; m <= k2; ++m) {
     const double z1 = origin_ + static_cast<double>(m) * bin_;
-    at(m).volume += slab_volume(z, z1, z1 + bin_);
+    bins_[static_cast<std::size_t>(m - first_)].volume += slab_volume(z, z1, z1 + bin_);
   }
 }
 
@@ -84,8 +91,12 @@ void Recorder::sample(const Simulation& sim) {
   const std::size_t n = sim.size();
   const double t = sim.time();
   const WallState w = sim.wall();
+  // The state at the sample, read from the engine once (positions extrapolated by free flight)
+  // and shared by the series, the profiles, the fields and the phase observer.
+  r_.resize(n), v_.resize(n), w_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) r_[i] = sim.position(i), v_[i] = sim.velocity(i), w_[i] = sim.angular_velocity(i);
   double zsum = 0.0;
-  for (std::size_t i = 0; i < n; ++i) zsum += sim.position(i).z;
+  for (std::size_t i = 0; i < n; ++i) zsum += r_[i].z;
   const double zcm = zsum / static_cast<double>(n);
   time_.push_back(t);
   zcm_.push_back(zcm);
@@ -98,14 +109,14 @@ void Recorder::sample(const Simulation& sim) {
     strobe = std::fabs(cycles - std::floor(cycles) - 0.25) < 1e-6;
     if (strobe) strobe_.push_back(static_cast<std::int64_t>(time_.size()) - 1);
   }
-  if (p_.output.phase) phase_.sample(sim, w, strobe);
+  if (p_.output.phase) phase_.sample(SampleView{t, w, r_, v_, w_}, strobe);
 
   // Two-phase counts (physics.md §6.6) [PROPOSAL]: below z_cm; above it up to the cluster top,
   // the height below the first gap wider than g_free walking up from z_cm.
   heights_.clear();
   std::int32_t below = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    const double z = sim.position(i).z;
+    const double z = r_[i].z;
     if (z < zcm) ++below;
     else if (z > zcm) heights_.push_back(z);
   }
@@ -127,7 +138,7 @@ void Recorder::sample(const Simulation& sim) {
                                                     t < p_.derived.transient + p_.derived.field_window);
   if (in_field_window) ++field_samples_;
   for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 r = sim.position(i), v = sim.velocity(i), om = sim.angular_velocity(i);
+    const Vec3 &r = r_[i], &v = v_[i], &om = w_[i];
     const double Iw2 = inertia_ * norm2(om);
     lab_.add(r.z, v.x, v.y, v.z, Iw2, true);
     floor_.add(r.z - w.z, v.x, v.y, v.z - w.v, Iw2, true);

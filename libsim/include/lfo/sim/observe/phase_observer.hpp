@@ -20,12 +20,18 @@
 #include "lfo/sim/drive.hpp"
 #include "lfo/sim/io/blob.hpp"
 #include "lfo/sim/params.hpp"
-
-namespace lfo::sim {
-class Simulation;
-}
+#include "lfo/sim/vec3.hpp"
 
 namespace lfo::sim::observe {
+
+/// The state at one sample time, read from the engine once and shared by every observer.
+struct SampleView {
+  double t = 0.0;
+  WallState wall;
+  const std::vector<Vec3>& r;  ///< positions [d]
+  const std::vector<Vec3>& v;  ///< velocities [d/t_g]
+  const std::vector<Vec3>& w;  ///< angular velocities [1/t_g]
+};
 
 /// Sums of one (x, z') bin of one window.
 struct PhaseFieldBin {
@@ -38,8 +44,8 @@ class PhaseObserver {
 
   explicit PhaseObserver(const Params& p);
 
-  /// Records the state of `sim` at sample time t; `strobe`: t = (n + 1/4) T.
-  void sample(const Simulation& sim, const WallState& w, bool strobe);
+  /// Records the state at one sample; `strobe`: t = (n + 1/4) T.
+  void sample(const SampleView& s, bool strobe);
 
   // Phase-resolved near-floor packing: sums of φ_bot over the samples in each phase bin.
   const std::vector<double>& phi_bot_sum() const { return phi_bot_sum_; }

@@ -120,6 +120,7 @@ class Recorder {
   PhaseObserver phase_;
   // Scratch (not state).
   std::vector<double> heights_;
+  std::vector<Vec3> r_, v_, w_;  // the state at the sample, read once
 };
 
 }  // namespace lfo::sim::observe
