@@ -23,6 +23,7 @@
 
 #include "lfo/sim/config.hpp"
 #include "lfo/sim/io/files.hpp"
+#include "lfo/sim/lattice.hpp"
 #include "lfo/sim/io/run_folder.hpp"
 #include "lfo/sim/io/summary.hpp"
 #include "lfo/sim/observe/recorder.hpp"
@@ -183,7 +184,12 @@ void run_job(Job& job) {
     auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
     const fs::path snaps = p.output.snapshot_interval > 0 ? job.dir / "snapshots" : fs::path{};
     if (!snaps.empty()) fs::create_directories(snaps);
-    lfo::sim::Simulation sim(p, lfo::sim::io::starting_state(p));
+    // A run resumed from its checkpoint overwrites the starting state: a continued run then needs
+    // no longer the run it continued (any state of the right N serves to build the engine).
+    const bool from_checkpoint = job.resume && fs::exists(job.dir / "checkpoint.bin");
+    Params lattice = p;
+    lattice.init.kind = lfo::sim::InitKind::lattice, lattice.init.continue_from.clear();
+    lfo::sim::Simulation sim(p, from_checkpoint ? lfo::sim::initial_state(lattice) : lfo::sim::io::starting_state(p));
     lfo::sim::observe::Recorder rec(p, snaps);
     double wall_before = 0.0;
     if (job.resume) wall_before = lfo::sim::io::read_checkpoint(job.dir, sim, rec, job.config_toml);
