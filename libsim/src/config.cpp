@@ -310,6 +310,22 @@ void apply_override(toml::table& root, const std::string& ov, const std::string&
 
 std::span<const std::string_view> config_keys() { return keys(); }
 
+namespace {
+/// A TOML basic string: quotes, backslashes and control characters escaped (a path may hold any).
+std::string toml_string(const std::string& s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    if (c == '"' || c == '\\') out += '\\', out += c;
+    else if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+      char b[8];
+      std::snprintf(b, sizeof b, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
+      out += b;
+    } else out += c;
+  }
+  return out + '"';
+}
+}  // namespace
+
 std::string format_number(double x, bool toml_float) {
   if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
   if (std::isnan(x)) return "nan";
@@ -570,7 +586,7 @@ std::string to_toml(const Params& p) {
           using T = std::decay_t<decltype(x)>;
           if constexpr (std::is_same_v<T, double>) os << format_number(x);
           else if constexpr (std::is_same_v<T, bool>) os << (x ? "true" : "false");
-          else if constexpr (std::is_same_v<T, std::string>) os << '"' << x << '"';
+          else if constexpr (std::is_same_v<T, std::string>) os << toml_string(x);
           else if constexpr (std::is_same_v<T, std::vector<double>>) {
             os << '[';
             for (std::size_t k = 0; k < x.size(); ++k) os << (k ? ", " : "") << format_number(x[k]);

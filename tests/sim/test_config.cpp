@@ -126,13 +126,16 @@ TEST(ConfigRoundTrip, ResolvedTomlParsesToTheSameParameters) {
   for (const auto& sets : std::vector<std::vector<std::string>>{
            {},
            {"drive.shape=sine", "drive.omega=7.3", "collision.friction=inf", "init.z0=3.5"},
-           {"run.duration=17.1", "run.transient=0.3", "run.sample_interval=0.01", "output.snapshot_interval=1.5"}}) {
+           {"run.duration=17.1", "run.transient=0.3", "run.sample_interval=0.01", "output.snapshot_interval=1.5"},
+           // A path with a quote, a backslash and a tab must come back as it went (TOML escapes).
+           {"init.kind=continue", "init.continue_from=\"/runs/a \\\"b\\\\c\\td\""}}) {
     const Params p = parse(kMinimal, sets);
     const std::string text = to_toml(p);
     const Params q = parse(text);
     EXPECT_EQ(p, q) << text;
     EXPECT_EQ(to_toml(q), text);
   }
+  EXPECT_EQ(parse(kMinimal, {"init.kind=continue", "init.continue_from=\"/runs/a \\\"b\\\\c\\td\""}).init.continue_from, "/runs/a \"b\\c\td");
   const Params bulk = parse(kBulk);
   EXPECT_EQ(parse(to_toml(bulk)), bulk);
 }
