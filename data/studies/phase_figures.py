@@ -9,7 +9,8 @@ Each SWEEP_DIR is an `lfo-sim sweep` folder (a grid over box.lx and drive.streng
 or a run folder.
 Every run is labelled by `lfo-model phase` (default thresholds, or --set NAME=VALUE). Writes:
   phase_diagram.png   per amplitude: the label of every run in (l_x, S); a walk's up and down legs
-                      side by side, grey where they disagree (bistable); R beside convection
+                      side by side, grey where they disagree (bistable); R beside convection and
+                      dashed borders where R changes
   fields.png          density with velocity arrows (floor frame, all windows pooled) of the most
                       convective run and of one run of each other state (at most 4 panels)
   snapshots.png       the last snapshot of one run per state, x-z, coloured by kinetic energy
@@ -69,6 +70,15 @@ def phase_diagram(rows, out):
             ax.scatter(x, r["S"], color=COLOURS[r["phase"]], marker=marker, s=60, edgecolor="k", zorder=2)
             if r["phase"] == "convection":
                 ax.annotate(f"R={r['rolls']}", (x, r["S"]), textcoords="offset points", xytext=(6, 4), fontsize=7)
+        # Roll-count borders: a dashed segment where R changes between neighbouring convective
+        # points of one box width (at the geometric mean of their S).
+        for lx in sorted({r["lx"] for r in sub}):
+            conv = sorted([r for r in sub if r["lx"] == lx and r["phase"] == "convection" and not r["leg"]], key=lambda r: r["S"])
+            for a, b in zip(conv, conv[1:]):
+                if a["rolls"] != b["rolls"]:
+                    y = (a["S"] * b["S"]) ** 0.5
+                    ax.plot([lx / 1.15, lx * 1.15], [y, y], "k--", lw=1)
+                    ax.annotate(f"R {a['rolls']}→{b['rolls']}", (lx * 1.15, y), fontsize=6, va="center")
         ax.set_xscale("log")
         ax.set_yscale("log")
         lxs = sorted({r["lx"] for r in sub})
@@ -82,7 +92,7 @@ def phase_diagram(rows, out):
         for s in STATES:
             if any(r["phase"] == s for r in sub):
                 ax.scatter([], [], color=COLOURS[s], edgecolor="k", label=s.replace("_", " "))
-        ax.legend(fontsize=7, loc="lower right")
+        ax.legend(fontsize=7, loc="best", framealpha=0.6)
     fig.suptitle("lfo phase labels (physics.md §8; ▲ walk up, ▼ walk down, grey: up and down differ)", fontsize=9)
     fig.tight_layout()
     fig.savefig(out, dpi=120)
