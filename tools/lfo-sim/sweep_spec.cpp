@@ -197,6 +197,9 @@ SweepSpec read_sweep_spec(const std::filesystem::path& file) {
     if (!key) fail(s, "[walk] key: missing, e.g. key = \"drive.strength\"");
     s.walk_key = key->get();
     check_key(s.walk_key, "[walk]");
+    // Each step starts from the previous step's particles: the box and N must stay.
+    if (s.walk_key.rfind("box.", 0) == 0 || s.walk_key.rfind("particles.", 0) == 0 || s.walk_key.rfind("init.", 0) == 0)
+      fail(s, "[walk] key = \"" + s.walk_key + "\": a walk continues each step from the previous one's particles, so it cannot step the box, the particles or the initial state: allowed e.g. drive.strength, drive.omega, drive.gamma, drive.amplitude");
     const toml::array* a = w->get_as<toml::array>("values");
     if (!a || a->size() < 2) fail(s, "[walk] values: allowed a list of at least 2 numbers, e.g. values = [10.0, 12.0, 14.0]");
     std::vector<double> vals;
