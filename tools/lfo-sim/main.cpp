@@ -636,7 +636,15 @@ int cmd_sweep(const SweepOptions& o) {
       else std::snprintf(b, sizeof b, "%.1f h", s / 3600);
       return std::string(b);
     };
-    std::cout << "estimate: " << span(total) << " on one core, " << span(total / std::max(1, o.jobs)) << " with --jobs " << o.jobs
+    // A walk's steps run one after another: at most one job per chain (seed × grid point).
+    std::size_t chains = plan.size();
+    if (!spec.walk_key.empty()) {
+      chains = 0;
+      for (const auto& pt : spec.points) chains += pt.previous < 0 ? spec.seeds.size() : 0;
+    }
+    const int parallel = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(std::max(1, o.jobs)), std::max<std::size_t>(chains, 1)));
+    std::cout << "estimate: " << span(total) << " on one core, " << span(total / parallel) << " with --jobs " << o.jobs
+              << (parallel < o.jobs ? " (a walk: " + std::to_string(chains) + " chains run in parallel at most)" : std::string())
               << " (from " << spec.points.size() << " calibration runs: periods 20-40 of each point; a column settles further later)\n";
     return kExitOk;
   }
