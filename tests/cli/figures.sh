@@ -14,12 +14,13 @@ seeds = [1, 2]
 run.periods = 300.0
 run.transient_periods = 20.0
 drive.amplitude = 1.0
+output.snapshot_interval = 10.0
 [grid]
 drive.strength = [144.0, 400.0]
 SPEC
 "$SIM" sweep spec.toml --out sweep --jobs 2 --quiet || fail "the sweep failed"
 /usr/bin/python3 "$SRC/data/studies/paper_figures.py" --lfo-model "$MODEL" --out figs sweep 2>err.txt || fail "the script failed: $(cat err.txt)"
-for f in fig1b_profiles fig3a_zcm fig3b_spectra fig4_lfo fig6_models; do
+for f in fig1b_profiles fig3a_zcm fig3b_spectra fig4_lfo fig5_snapshots fig6_models; do
   [ -s "figs/$f.png" ] || fail "$f.png is missing or empty"
   [ "$(head -c 8 "figs/$f.png" | od -An -tx1 | tr -d ' \n')" = "89504e470d0a1a0a" ] || fail "$f.png is not a PNG"
 done
