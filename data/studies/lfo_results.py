@@ -1,4 +1,7 @@
-"""Small readers shared by the study scripts (model_study_report.py, paper_figures.py)."""
+"""Small readers shared by the study scripts (model_study_report.py, paper_figures.py,
+phase_figures.py), and usable from any analysis in Python (docs/file-formats.md)."""
+import os
+
 import numpy as np
 
 
@@ -16,3 +19,28 @@ def read_spectrum(path):
             w, _, p = map(float, line.split(","))
             (raw if part == 0 else smooth).append((w, p))
     return np.array(raw), np.array(smooth)
+
+
+def read_vtk(path):
+    """An lfo snapshot (legacy VTK): (t [t_g], positions N×3 [d], kinetic energy N [m d²/t_g²])."""
+    lines = open(path).read().split("\n")
+    t = float(lines[1].split("t = ")[1].split()[0])
+    n = int(lines[4].split()[1])
+    pts = np.array([list(map(float, l.split())) for l in lines[5:5 + n]])
+    k = lines.index("SCALARS kinetic_energy double 1")
+    return t, pts, np.array([float(v) for v in lines[k + 2:k + 2 + n]])
+
+
+def pooled_field(run):
+    """The phase observer's floor-frame fields of a run folder, all windows pooled (weights:
+    samples × density): x, z' [d], number density [d⁻³], V_x, V_z [d/t_g], arrays [z'][x]."""
+    import h5py
+    with h5py.File(os.path.join(run, "run.h5"), "r") as f:
+        g = f["phase"]
+        w = g["window_samples"][()].astype(float)
+        wd = np.nan_to_num(g["number_density"][()]) * w[:, None, None]
+        tot = wd.sum(0)
+        safe = np.where(tot > 0, tot, np.nan)
+        vx = (np.nan_to_num(g["velocity_x"][()]) * wd).sum(0) / safe
+        vz = (np.nan_to_num(g["velocity_z"][()]) * wd).sum(0) / safe
+        return g["x"][()], g["z"][()], tot / w.sum(), vx, vz

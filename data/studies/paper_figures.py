@@ -30,7 +30,7 @@ try:
     import matplotlib.pyplot as plt
 except ImportError as e:
     sys.exit(f"paper_figures.py: {e}: install Debian's python3-numpy, python3-matplotlib and python3-h5py; run with /usr/bin/python3")
-from lfo_results import read_spectrum
+from lfo_results import read_spectrum, read_vtk
 
 
 def fit_sweep(lfo_model, sweep):
@@ -206,15 +206,6 @@ def fig1b(rows, out):
     fig.savefig(out, dpi=100)
     plt.close(fig)
     return used
-
-
-def read_vtk(path):
-    lines = open(path).read().split("\n")
-    t = float(lines[1].split("t = ")[1].split()[0])
-    n = int(lines[4].split()[1])
-    pts = np.array([list(map(float, l.split())) for l in lines[5:5 + n]])
-    k = lines.index("SCALARS kinetic_energy double 1")
-    return t, pts, np.array([float(v) for v in lines[k + 2:k + 2 + n]])
 
 
 def fig5(rows, out):

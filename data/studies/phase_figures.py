@@ -32,6 +32,7 @@ try:
     import matplotlib.pyplot as plt
 except ImportError as e:
     sys.exit(f"phase_figures.py: {e}: install Debian's python3-numpy, python3-matplotlib and python3-h5py; run with /usr/bin/python3")
+from lfo_results import pooled_field, read_vtk
 
 STATES = ["bouncing_bed", "bursts", "undulations", "leidenfrost", "convection", "gas", "unclassified"]
 COLOURS = {"bouncing_bed": "tab:brown", "bursts": "tab:orange", "undulations": "tab:olive", "leidenfrost": "tab:blue",
@@ -121,18 +122,6 @@ def phi_bot(rows, out):
     return [r["dir"] for r in sub]
 
 
-def pooled_field(run):
-    f = h5py.File(os.path.join(run, "run.h5"), "r")
-    g = f["phase"]
-    w = g["window_samples"][()].astype(float)
-    dens = g["number_density"][()]
-    wd = np.nan_to_num(dens) * w[:, None, None]
-    tot = wd.sum(0)
-    vx = (np.nan_to_num(g["velocity_x"][()]) * wd).sum(0) / np.where(tot > 0, tot, np.nan)
-    vz = (np.nan_to_num(g["velocity_z"][()]) * wd).sum(0) / np.where(tot > 0, tot, np.nan)
-    return g["x"][()], g["z"][()], tot / w.sum(), vx, vz
-
-
 def fields(rows, out, chosen=None):
     conv = sorted([r for r in rows if r["phase"] == "convection"], key=lambda r: -(r["phase_indicators"]["mean_flow"] or 0))
     picks = conv[:1]
@@ -166,15 +155,6 @@ def fields(rows, out, chosen=None):
     return [r["dir"] for r in picks]
 
 
-def read_vtk(path):
-    lines = open(path).read().split("\n")
-    n = int(lines[4].split()[1])
-    pts = np.array([list(map(float, l.split())) for l in lines[5:5 + n]])
-    k = lines.index("SCALARS kinetic_energy double 1")
-    ke = np.array([float(v) for v in lines[k + 2:k + 2 + n]])
-    return pts, ke
-
-
 def snapshots(rows, out):
     picks = []
     for s in STATES:
@@ -187,7 +167,7 @@ def snapshots(rows, out):
     fig, axes = plt.subplots(1, len(picks), figsize=(3.6 * len(picks), 4.5), squeeze=False)
     for ax, r in zip(axes[0], picks):
         snap = sorted(glob.glob(os.path.join(r["dir"], "snapshots", "*.vtk")))[-1]
-        pts, ke = read_vtk(snap)
+        _, pts, ke = read_vtk(snap)
         sc = ax.scatter(pts[:, 0], pts[:, 2], c=np.log10(np.maximum(ke, 1e-6)), s=4, cmap="inferno")
         fig.colorbar(sc, ax=ax, label="log10 kinetic energy [m d²/t_g²]")
         ax.set_xlabel("x [d]")
