@@ -15,6 +15,7 @@ Every run is labelled by `lfo-model phase` (default thresholds, or --set NAME=VA
                       convective run and of one run of each other state (at most 4 panels)
   snapshots.png       the last snapshot of one run per state, x-z, coloured by kinetic energy
   phi_bot.png         φ_bot(p) over two periods of the runs of the commonest amplitude and width
+  bed_profiles.png    h(x, n) at eight consecutive strobes of the run most like undulations
 and phase_figures.json (which runs made each figure). Needs Debian's python3-numpy, -matplotlib, -h5py.
 """
 import argparse
@@ -122,6 +123,33 @@ def phi_bot(rows, out):
     return [r["dir"] for r in sub]
 
 
+def bed_profiles(rows, out):
+    """h(x, n) at eight consecutive strobes of the run whose shape flips most from one flight to
+    the next (c2_flight most negative): undulations, if any."""
+    cand = [r for r in rows if r["phase_indicators"].get("c2_flight") is not None]
+    if not cand:
+        return []
+    r = min(cand, key=lambda r: r["phase_indicators"]["c2_flight"])
+    h = h5py.File(os.path.join(r["dir"], "run.h5"), "r")["phase/bed_height"][()]
+    if h.shape[0] < 16 or h.shape[1] < 2:
+        return []
+    x = (np.arange(h.shape[1]) + 0.5) * float(r["lx"]) / h.shape[1]
+    n0 = h.shape[0] // 2
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    for n in range(n0, n0 + 8):
+        ax.plot(x, h[n], color=plt.cm.viridis((n - n0) / 7), label=f"n = {n}")
+    ax.set_xlabel("x [d]")
+    ax.set_ylabel("bed height h(x, n) [d] (upper half, floor frame)")
+    i = r["phase_indicators"]
+    ax.set_title(f"{r['phase']}: A = {r['A']:g}, S = {r['S']:g}, $l_x$ = {r['lx']:g}; C2 one flight apart = {i['c2_flight']:.2f},"
+                 f" bed_doubling = {i['bed_doubling']:.2f}", fontsize=8)
+    ax.legend(fontsize=6, ncol=2)
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return [r["dir"]]
+
+
 def fields(rows, out, chosen=None):
     conv = sorted([r for r in rows if r["phase"] == "convection"], key=lambda r: -(r["phase_indicators"]["mean_flow"] or 0))
     picks = conv[:1]
@@ -196,6 +224,7 @@ def main():
     made["fields.png"] = fields(rows, os.path.join(a.out, "fields.png"), a.fields)
     made["snapshots.png"] = snapshots(rows, os.path.join(a.out, "snapshots.png"))
     made["phi_bot.png"] = phi_bot(rows, os.path.join(a.out, "phi_bot.png"))
+    made["bed_profiles.png"] = bed_profiles(rows, os.path.join(a.out, "bed_profiles.png"))
     made["labels"] = {r["dir"]: r["phase"] for r in rows}
     with open(os.path.join(a.out, "phase_figures.json"), "w") as f:
         json.dump(made, f, indent=1)

@@ -267,13 +267,22 @@ PhaseIndicators phase_indicators(const PhaseData& d, const PhaseThresholds& t) {
       m /= k;
       for (std::size_t x = 0; x < nx; ++x) dh[n * nx + x] = d.bed_height[n * nx + x] - m;
     }
-    double num = 0, den = 0;
-    for (std::size_t n = 0; n + 1 < ns; ++n)
-      for (std::size_t x = 0; x < nx; ++x) {
-        const double a = dh[n * nx + x], b = dh[(n + 1) * nx + x];
-        if (finite(a) && finite(b)) num += a * b, den += a * a;
-      }
-    if (den > 0) ind.c2 = num / den;
+    // C2 at a lag of `lag` stroboscopic samples.
+    auto c2_at = [&](std::size_t lag) {
+      double num = 0, den = 0;
+      for (std::size_t n = 0; n + lag < ns; ++n)
+        for (std::size_t x = 0; x < nx; ++x) {
+          const double a = dh[n * nx + x], b = dh[(n + lag) * nx + x];
+          if (finite(a) && finite(b)) num += a * b, den += a * a;
+        }
+      return den > 0 ? num / den : PhaseIndicators::nan;
+    };
+    ind.c2 = c2_at(1);
+    ind.c2_2t = ns >= 3 ? c2_at(2) : PhaseIndicators::nan;
+    // One flight apart: a bed bouncing with period 2T lands in every other period, so its shapes
+    // at consecutive strobes belong to one flight (in the air, on the floor); the next flight's
+    // shape is 2T later.
+    ind.c2_flight = ind.bed_doubling < -0.5 ? ind.c2_2t : ind.c2;
     std::vector<double> power(nx / 2 + 1, 0.0);
     for (std::size_t n = 0; n < ns; ++n)
       for (std::size_t k = 1; k < power.size(); ++k) {
@@ -328,8 +337,8 @@ PhaseResult classify(const PhaseIndicators& ind, double lx, const PhaseThreshold
   } else if (wide && ind.mean_flow > t.convection_mean_flow && ind.inhomogeneity > t.convection_h && ind.rolls >= 1 &&
              ind.persistent_windows >= t.convection_windows) {
     r.phase = Phase::convection, r.rule = "2 convection: K_mf, H above, R >= 1 in >= convection_windows consecutive windows";
-  } else if (ind.c2 < t.undulation_c2 && ind.x_mode >= 1 && ind.x_mode_share > t.undulation_mode_share) {
-    r.phase = Phase::undulations, r.rule = "3 undulations: C2 < undulation_c2 with a dominant x-mode";
+  } else if (ind.c2_flight < t.undulation_c2 && ind.x_mode >= 1 && ind.x_mode_share > t.undulation_mode_share) {
+    r.phase = Phase::undulations, r.rule = "3 undulations: C2 one flight apart < undulation_c2 with a dominant x-mode";
   } else if (ind.density_inversion > t.leidenfrost_di && ind.lift > t.leidenfrost_lift && ind.phi_bot_max < t.leidenfrost_phi_bot &&
              ind.mean_flow < t.leidenfrost_mean_flow && (!wide || ind.inhomogeneity < t.leidenfrost_h)) {
     r.phase = Phase::leidenfrost, r.rule = "4 leidenfrost: DI, lift above, phi_bot_max, K_mf (and H) below";

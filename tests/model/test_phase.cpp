@@ -39,9 +39,9 @@ TEST(PhaseRules, EachRuleOnItsOwnIndicators) {
   EXPECT_NE(classify(conv, 20.0).phase, Phase::convection);
 
   PhaseIndicators und = leidenfrost();
-  und.c2 = -0.8, und.x_mode = 1, und.x_mode_share = 0.8;
+  und.c2_flight = -0.8, und.x_mode = 1, und.x_mode_share = 0.8;
   EXPECT_EQ(classify(und, 40.0).phase, Phase::undulations);
-  und.x_mode_share = 0.3;  // no dominant mode: not undulations
+  und.x_mode_share = 0.2;  // no dominant mode: not undulations
   EXPECT_NE(classify(und, 40.0).phase, Phase::undulations);
 
   PhaseIndicators bed;
@@ -62,11 +62,11 @@ TEST(PhaseRules, OrderDecidesWhereRulesOverlap) {
   i.mean_flow = 0.1, i.inhomogeneity = 0.2, i.rolls = 1, i.persistent_windows = 2;
   EXPECT_EQ(classify(i, 40.0).phase, Phase::convection);
   // Gas (rule 1) before everything: a dilute run with a noisy C2.
-  i.phi_max = 0.1, i.density_inversion = 1.1, i.c2 = -0.9, i.x_mode_share = 0.9;
+  i.phi_max = 0.1, i.density_inversion = 1.1, i.c2_flight = -0.9, i.x_mode_share = 0.9;
   EXPECT_EQ(classify(i, 40.0).phase, Phase::gas);
   // Undulations (3) before Leidenfrost (4).
   PhaseIndicators u = leidenfrost();
-  u.c2 = -0.7, u.x_mode_share = 0.9;
+  u.c2_flight = -0.7, u.x_mode_share = 0.9;
   EXPECT_EQ(classify(u, 40.0).phase, Phase::undulations);
 }
 
@@ -147,6 +147,24 @@ TEST(PhaseIndicatorsFromData, PeriodDoublingAndKurtosis) {
   EXPECT_EQ(i.x_mode, 1);
   EXPECT_NEAR(i.x_mode_share, 1.0, 1e-12);
   EXPECT_NEAR(i.kurtosis, 3.0, 0.15);  // 4σ
+}
+
+TEST(PhaseIndicatorsFromData, UndulationsOfAPeriodTwoBedAreSeenOneFlightApart) {
+  // A bed bouncing with period 2T: its mean height alternates at the strobes (in the air, on the
+  // floor), and its shape flips from one flight to the next, 2T later: h(x, n) = 5 + 3 (−1)^n +
+  // s_n cos(2π x/l_x) with s_n = +1, +1, −1, −1, … Consecutive strobes belong to one flight, so
+  // C2 = 0 exactly; two apart, C2 = −1; bed_doubling = −1, and one flight apart C2 = −1.
+  PhaseData d = constructed(20, 0.9, [](double) { return 0.0; });
+  for (std::size_t n = 0; n < 200; ++n)
+    for (std::size_t x = 0; x < 20; ++x)
+      d.bed_height.push_back(5 + 3 * (n % 2 ? -1.0 : 1.0) +
+                             ((n / 2) % 2 ? -1.0 : 1.0) * std::cos(2 * std::numbers::pi * (static_cast<double>(x) + 0.5) / 20.0));
+  const PhaseIndicators i = phase_indicators(d);
+  EXPECT_NEAR(i.c2, 0.0, 0.02);  // the sum of s_n s_{n+1} over 199 lags: ±1 term of 199
+  EXPECT_NEAR(i.c2_2t, -1.0, 1e-12);
+  EXPECT_NEAR(i.bed_doubling, -1.0, 0.02);
+  EXPECT_NEAR(i.c2_flight, -1.0, 1e-12);
+  EXPECT_EQ(i.x_mode, 1);
 }
 
 TEST(PhaseIndicatorsFromData, ATransientInTheFirstWindowIsNoBurst) {

@@ -31,6 +31,8 @@ inline nlohmann::json phase_indicators_json(const lfo::model::PhaseIndicators& i
           {"window_inhomogeneity", nums(i.window_inhomogeneity)},
           {"window_rolls", i.window_rolls},
           {"c2", num(i.c2)},
+          {"c2_2t", num(i.c2_2t)},
+          {"c2_flight", num(i.c2_flight)},
           {"x_mode", i.x_mode},
           {"x_mode_share", num(i.x_mode_share)},
           {"kurtosis", num(i.kurtosis)},

@@ -299,7 +299,7 @@ int cmd_phase(const std::vector<std::string>& given, const PhaseOptions& o) {
     out.push_back(j);
   }
   const char* cols[] = {"phi_max", "z_max", "phi_bot", "phi_bot_max", "bed_doubling", "density_inversion", "lift", "inhomogeneity", "mean_flow",
-                        "rolls", "persistent_windows", "c2", "x_mode", "x_mode_share", "kurtosis", "kurtosis_all"};
+                        "rolls", "persistent_windows", "c2", "c2_2t", "c2_flight", "x_mode", "x_mode_share", "kurtosis", "kurtosis_all"};
   if (o.json) {
     std::cout << out.dump(2) << "\n";
   } else if (o.csv) {

@@ -50,14 +50,16 @@ struct PhaseIndicators {
   std::vector<double> window_mean_flow, window_inhomogeneity;  ///< per window
   std::vector<int> window_rolls;
   int persistent_windows = 0;  ///< longest run of consecutive convective windows with the same R
-  double c2 = nan;          ///< period-doubling correlation ⟨δh(x,n) δh(x,n+1)⟩/⟨δh²⟩
+  double c2 = nan;          ///< period-doubling correlation ⟨δh(x,n) δh(x,n+1)⟩/⟨δh²⟩ (physics.md §8)
+  double c2_2t = nan;       ///< the same two periods apart, ⟨δh(x,n) δh(x,n+2)⟩/⟨δh²⟩
+  double c2_flight = nan;   ///< one flight apart: c2_2t for a bed bouncing with period 2T (bed_doubling < −0.5), else c2
   int x_mode = 0;           ///< dominant nonzero x-Fourier mode k of δh (k waves across l_x)
   double x_mode_share = nan;  ///< its share of the δh power
   double kurtosis = nan;    ///< κ of the stroboscopic kinetic energy (3 for a Gaussian): the smallest over the windows
   double kurtosis_all = nan;  ///< κ of the whole stroboscopic series
 };
 
-/// The classifier's thresholds: physics.md §8's starting values, six of them retuned on the runs
+/// The classifier's thresholds: physics.md §8's starting values, seven of them retuned on the runs
 /// docs/phase.md names (marked "tuned"). Names are the keys of `lfo-model phase --set NAME=VALUE`.
 struct PhaseThresholds {
   double gas_phi_max = 0.15;          ///< gas: φ_max below
@@ -65,8 +67,8 @@ struct PhaseThresholds {
   double convection_mean_flow = 0.01; ///< convection: K_mf above (tuned; §8: 0.05)
   double convection_h = 0.15;         ///< convection: H above
   int convection_windows = 2;         ///< convection: consecutive windows with the same R ≥ 1
-  double undulation_c2 = -0.5;        ///< undulations: C2 below
-  double undulation_mode_share = 0.5; ///< undulations: the dominant x-mode's power share above
+  double undulation_c2 = -0.5;        ///< undulations: C2 one flight apart (c2_flight) below
+  double undulation_mode_share = 0.3; ///< undulations: the dominant x-mode's power share above (tuned)
   double leidenfrost_di = 2.0;        ///< Leidenfrost: DI above
   double leidenfrost_lift = 3.0;      ///< Leidenfrost: z'_max − a above [d]
   double leidenfrost_phi_bot = 0.5;   ///< Leidenfrost: φ_bot^max below (tuned; §8: 0.2)
