@@ -323,6 +323,7 @@ int run_jobs(std::vector<std::unique_ptr<Job>>& jobs, int threads, bool quiet, b
       std::cout << "lfo-sim: " << j->dir.string() << ": " << s["events"] << " events, " << s["collisions"] << " collisions, "
                 << fmt(s["wall_seconds"]) << " s (" << fmt(s["events_per_second"]) << " events/s); <z_cm> = "
                 << fmt(s["mean_z_cm"]) << " d, std z_cm = " << fmt(s["std_z_cm"]) << " d, T = " << fmt(s["temperature"])
+                << (s.contains("phase") && s["phase"].is_string() ? "; state " + s["phase"].get<std::string>() + " (docs/phase.md)" : std::string())
                 << "\n";
     }
   }
