@@ -176,14 +176,26 @@ void resolve(Params& p) {
   // z_cm, wall_z, time, n_below and one n_solid per g_free, 8 B each per sample — held three times
   // while a checkpoint or run.h5 is built.
   const double per_sample = 8.0 * (4.0 + static_cast<double>(p.output.g_free.size()) + (p.output.phase ? 1.0 : 0.0));
-  d.memory_bytes = 512.0 * static_cast<double>(d.n) + 3.0 * per_sample * samples;
+  // The phase observer's windowed fields: 40 B per (x, z') bin per window, the column's height
+  // taken as N/(l_x l_y)/0.3 + 2A + 30 d (a dilute layer, the stroke and a hot top), held twice.
+  double phase_bytes = 0.0;
+  if (p.output.phase) {
+    const double windows = std::ceil(p.run.duration / p.output.phase_window);
+    const double nx = std::ceil(p.box.lx / p.output.field_bin);
+    const double A = p.drive.shape == DriveShape::none ? 0.0 : p.drive.amplitude;
+    const double rows = (static_cast<double>(d.n) / (p.box.lx * p.box.ly) / 0.3 + 2.0 * A + 30.0) / p.output.field_bin;
+    phase_bytes = 2.0 * 40.0 * windows * nx * rows;
+  }
+  d.memory_bytes = 512.0 * static_cast<double>(d.n) + 3.0 * per_sample * samples + phase_bytes;
   const double ram = physical_memory_bytes();
   if (ram > 0 && d.memory_bytes > 0.8 * ram) {
-    const bool particles = 512.0 * static_cast<double>(d.n) > 3.0 * per_sample * samples;
-    fail(std::string(particles ? (p.particles.n_from_filling ? "particles.filling" : "particles.n")
-                               : std::string(window_key) + " / run.sample_interval") +
-         ": the run needs ≈ " + gib(d.memory_bytes) + " GiB (N = " + std::to_string(d.n) + ", " + num(samples) +
-         " samples): allowed at most 80% of this machine's " + gib(ram) + " GiB");
+    const double series = 3.0 * per_sample * samples, engine = 512.0 * static_cast<double>(d.n);
+    const std::string key = phase_bytes > std::max(series, engine) ? std::string("output.phase_window")
+                            : engine > series ? std::string(p.particles.n_from_filling ? "particles.filling" : "particles.n")
+                                              : std::string(window_key) + " / run.sample_interval";
+    fail(key + ": the run needs ≈ " + gib(d.memory_bytes) + " GiB (N = " + std::to_string(d.n) + ", " + num(samples) +
+         " samples" + (phase_bytes > 0 ? ", " + gib(phase_bytes) + " GiB of phase-observer windows" : std::string()) +
+         "): allowed at most 80% of this machine's " + gib(ram) + " GiB (a longer output.phase_window or output.phase = false needs less)");
   }
 }
 

@@ -241,6 +241,18 @@ TEST(ConfigErrors, InputsThatOverflowOrExhaustMemoryAreRefusedNamingTheKey) {
   }
 }
 
+TEST(ConfigErrors, PhaseObserverWindowsThatExhaustMemoryAreRefused) {
+  // 65536 windows of a 2000 d wide box hold ≈ 2·40 B × 65536 × 2000 bins × ~70 rows ≈ 700 GiB:
+  // refused naming output.phase_window (before, the run would have died of memory hours in).
+  const std::string e = error_of(kMinimal, {"box.lx=2000", "run.periods=65536", "output.phase_window=1"});
+  EXPECT_TRUE(contains(e, "output.phase_window: the run needs")) << e;
+  EXPECT_FALSE(contains(e, "\n")) << e;
+  // The same box with the default window (100 T: 100 windows, ≈ 1 GiB) or without the observer
+  // is fine on any machine of this project (24 GiB).
+  EXPECT_NO_THROW(parse(kMinimal, {"box.lx=2000", "run.periods=10000"}));
+  EXPECT_NO_THROW(parse(kMinimal, {"box.lx=2000", "run.periods=10000", "output.phase_window=1", "output.phase=false"}));
+}
+
 TEST(ConfigErrors, RunsBeyondTheTimeResolutionAreRefusedForRunning) {
   // check_time_resolution (lfo-sim check/run/resume): t_end must leave 1% of t_c = 1e-6 resolved
   // in double precision, t_end ≤ 0.01 t_c 2^52 = 4.5036e7 t_g. The library alone accepts them
