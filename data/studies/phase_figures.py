@@ -63,8 +63,8 @@ def phase_diagram(rows, out):
         for r in sub:
             by.setdefault((r["lx"], round(r["S"], 9)), set()).add(r["phase"])
         for (lx, S), labels in by.items():
-            if len(labels) > 1 and any(r["leg"] for r in sub):
-                ax.axhspan(S * 0.97, S * 1.03, color="0.85", zorder=0)
+            if len(labels) > 1 and any(r["leg"] for r in sub):  # grey behind that width only
+                ax.fill_between([lx / 1.25, lx * 1.25], S / 1.04, S * 1.04, color="0.8", zorder=0)
         for r in sub:
             dx = {"up": -0.12, "down": 0.12}.get(r["leg"], 0.0)
             x = r["lx"] * (1 + dx)
