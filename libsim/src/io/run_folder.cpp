@@ -133,6 +133,20 @@ hid_t make_group(hid_t parent, const char* name) {
   return H5Gcreate2(parent, name, H5P_DEFAULT, gcpl, H5P_DEFAULT);
 }
 
+/// The means of 2-D field bins summed over `samples` samples, appended as columns: number
+/// density count/(samples h² l_y), mean velocity V, and T_g = (m/3)(⟨|v|²⟩ − |V|²) (NaN where a
+/// bin is empty). One conversion for /fields and /phase.
+struct FieldColumns {
+  std::vector<double> dens, vx, vy, vz, T;
+  void add(const observe::FieldBin& b, double samples, double h, double ly) {
+    const double inv = b.count > 0 ? 1.0 / b.count : kNaN;
+    const double Vx = b.vx * inv, Vy = b.vy * inv, Vz = b.vz * inv;
+    dens.push_back(b.count / (samples * h * h * ly));
+    vx.push_back(Vx), vy.push_back(Vy), vz.push_back(Vz);
+    T.push_back((b.v2 * inv - (Vx * Vx + Vy * Vy + Vz * Vz)) / 3.0);
+  }
+};
+
 /// /phase: the phase observer's sums as means (docs/file-formats.md; physics.md §8).
 void write_phase_group(hid_t file, const Params& p, const observe::Recorder& rec, const observe::PhaseObserver& ph) {
   H5 g(make_group(file, "phase"), H5Gclose, "create group");
@@ -152,31 +166,25 @@ void write_phase_group(hid_t file, const Params& p, const observe::Recorder& rec
   hsize_t rows = 0;
   for (const auto& f : ph.windows()) rows = std::max<hsize_t>(rows, f.size() / nx);
   const double h = ph.bin();
-  std::vector<double> x(nx), z(rows), start(W), dens, vx, vy, vz, T;
+  std::vector<double> x(nx), z(rows), start(W);
+  FieldColumns c;
   for (hsize_t i = 0; i < nx; ++i) x[i] = (static_cast<double>(i) + 0.5) * h;
   for (hsize_t i = 0; i < rows; ++i) z[i] = (static_cast<double>(i) + 0.5) * h;
   for (hsize_t w = 0; w < W; ++w) {
     start[w] = p.derived.transient + static_cast<double>(w) * ph.window();
     const auto& f = ph.windows()[w];
     const double s = static_cast<double>(std::max<std::int64_t>(1, ph.window_samples()[w]));
-    for (hsize_t k = 0; k < rows * nx; ++k) {
-      const observe::PhaseFieldBin b = k < f.size() ? f[k] : observe::PhaseFieldBin{};
-      const double inv = b.count > 0 ? 1.0 / b.count : kNaN;
-      const double Vx = b.vx * inv, Vy = b.vy * inv, Vz = b.vz * inv;
-      dens.push_back(b.count / (s * h * h * p.box.ly));
-      vx.push_back(Vx), vy.push_back(Vy), vz.push_back(Vz);
-      T.push_back((b.v2 * inv - (Vx * Vx + Vy * Vy + Vz * Vz)) / 3.0);
-    }
+    for (hsize_t k = 0; k < rows * nx; ++k) c.add(k < f.size() ? f[k] : observe::FieldBin{}, s, h, p.box.ly);
   }
   dataset(g, "x", x, {nx}, "d", "bin centres in x");
   dataset(g, "z", z, {rows}, "d", "bin centres in z' = z - z_w(t) (floor frame)");
   dataset(g, "window_start", start, {W}, "t_g", "start of each averaging window");
   dataset(g, "window_samples", ph.window_samples(), {W}, "samples", "samples in each window");
-  dataset(g, "number_density", dens, {W, rows, nx}, "d^-3", "per window, averaged over y; [window][z'][x]");
-  dataset(g, "velocity_x", vx, {W, rows, nx}, "d/t_g", "mean velocity per window; [window][z'][x]");
-  dataset(g, "velocity_y", vy, {W, rows, nx}, "d/t_g", "mean velocity per window; [window][z'][x]");
-  dataset(g, "velocity_z", vz, {W, rows, nx}, "d/t_g", "mean velocity relative to the floor per window; [window][z'][x]");
-  dataset(g, "temperature", T, {W, rows, nx}, "m d^2/t_g^2", "(m/3)<|v - V|^2> per window, floor frame; [window][z'][x]");
+  dataset(g, "number_density", c.dens, {W, rows, nx}, "d^-3", "per window, averaged over y; [window][z'][x]");
+  dataset(g, "velocity_x", c.vx, {W, rows, nx}, "d/t_g", "mean velocity per window; [window][z'][x]");
+  dataset(g, "velocity_y", c.vy, {W, rows, nx}, "d/t_g", "mean velocity per window; [window][z'][x]");
+  dataset(g, "velocity_z", c.vz, {W, rows, nx}, "d/t_g", "mean velocity relative to the floor per window; [window][z'][x]");
+  dataset(g, "temperature", c.T, {W, rows, nx}, "m d^2/t_g^2", "(m/3)<|v - V|^2> per window, floor frame; [window][z'][x]");
   const hsize_t ns = rec.stroboscopic().size();
   dataset(g, "bed_height", ph.bed_height(), {ns, nx}, "d",
           "stroboscopic local bed height h(x, n): mean z' of the upper half of each x bin at t = (n + 1/4) T");
@@ -294,24 +302,19 @@ std::string write_hdf5(const std::filesystem::path& dest, const Simulation& sim,
     const auto nx = static_cast<hsize_t>(rec.field_nx());
     const hsize_t nz = rec.field().size() / nx;
     const double h = rec.field_bin(), fs = static_cast<double>(std::max<std::int64_t>(1, rec.field_samples()));
-    std::vector<double> x(nx), z(nz), dens, vx, vz, T;
+    std::vector<double> x(nx), z(nz);
+    FieldColumns c;
     for (hsize_t i = 0; i < nx; ++i) x[i] = (static_cast<double>(i) + 0.5) * h;
     for (hsize_t i = 0; i < nz; ++i) z[i] = rec.field_z0() + (static_cast<double>(i) + 0.5) * h;
-    for (const observe::FieldBin& b : rec.field()) {
-      const double inv = b.count > 0 ? 1.0 / b.count : kNaN;
-      const double Vx = b.vx * inv, Vy = b.vy * inv, Vz = b.vz * inv;
-      dens.push_back(b.count / (fs * h * h * p.box.ly));
-      vx.push_back(Vx), vz.push_back(Vz);
-      T.push_back((b.v2 * inv - (Vx * Vx + Vy * Vy + Vz * Vz)) / 3.0);
-    }
+    for (const observe::FieldBin& b : rec.field()) c.add(b, fs, h, p.box.ly);
     attr_double(g, "samples", fs);
     attr_double(g, "bin", h);
     dataset(g, "x", x, {nx}, "d", "bin centres in x");
     dataset(g, "z", z, {nz}, "d", "bin centres in z (lab frame)");
-    dataset(g, "number_density", dens, {nz, nx}, "d^-3", "averaged over y and the field window; [z][x]");
-    dataset(g, "velocity_x", vx, {nz, nx}, "d/t_g", "mean velocity; [z][x]");
-    dataset(g, "velocity_z", vz, {nz, nx}, "d/t_g", "mean velocity; [z][x]");
-    dataset(g, "temperature", T, {nz, nx}, "m d^2/t_g^2", "(m/3)<|v - V|^2>; [z][x]");
+    dataset(g, "number_density", c.dens, {nz, nx}, "d^-3", "averaged over y and the field window; [z][x]");
+    dataset(g, "velocity_x", c.vx, {nz, nx}, "d/t_g", "mean velocity; [z][x]");
+    dataset(g, "velocity_z", c.vz, {nz, nx}, "d/t_g", "mean velocity; [z][x]");
+    dataset(g, "temperature", c.T, {nz, nx}, "m d^2/t_g^2", "(m/3)<|v - V|^2>; [z][x]");
   }
   if (const observe::PhaseObserver* ph = rec.phase()) write_phase_group(file, p, rec, *ph);
   check(H5Fflush(file, H5F_SCOPE_GLOBAL), "flush the file image");

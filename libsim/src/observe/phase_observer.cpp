@@ -11,7 +11,7 @@ namespace lfo::sim::observe {
 
 PhaseObserver::PhaseObserver(const Params& p)
     : p_(p), inertia_(p.particles.inertia_factor * kRadius * kRadius), bin_(p.output.field_bin),
-      window_(p.derived.phase_window), nx_(std::max(1, static_cast<std::int32_t>(std::ceil(p.box.lx / p.output.field_bin - 1e-9)))),
+      window_(p.derived.phase_window), nx_(field_columns(p)),
       phi_bot_sum_(kPhaseBins, 0.0), phi_bot_n_(kPhaseBins, 0) {
   kinetic_.reserve(static_cast<std::size_t>(p.derived.samples));
 }
@@ -24,7 +24,7 @@ void PhaseObserver::sample(const SampleView& s, bool strobe) {
   // The window of this sample; a new one starts empty (rows grow with the particles' heights).
   const auto wk = static_cast<std::size_t>(std::max(0.0, std::floor((t - p_.derived.transient) / window_ * (1.0 + 1e-12))));
   if (wk >= windows_.size()) windows_.resize(wk + 1), window_n_.resize(wk + 1, 0);
-  std::vector<PhaseFieldBin>& field = windows_[wk];
+  std::vector<FieldBin>& field = windows_[wk];
   ++window_n_[wk];
   if (strobe) column_z_.assign(static_cast<std::size_t>(nx_), {});
   for (std::size_t i = 0; i < n; ++i) {
@@ -36,9 +36,7 @@ void PhaseObserver::sample(const SampleView& s, bool strobe) {
     const auto iz = static_cast<std::size_t>(std::max(0.0, std::floor(zf / bin_)));
     const std::size_t idx = iz * static_cast<std::size_t>(nx_) + ix;
     if (idx >= field.size()) field.resize((iz + 1) * static_cast<std::size_t>(nx_));
-    PhaseFieldBin& b = field[idx];
-    const double vz = v.z - w.v;
-    b.count += 1, b.vx += v.x, b.vy += v.y, b.vz += vz, b.v2 += v.x * v.x + v.y * v.y + vz * vz;
+    field[idx].add(v.x, v.y, v.z - w.v);
     if (strobe) column_z_[ix].push_back(zf);
   }
   kinetic_.push_back(kinetic);

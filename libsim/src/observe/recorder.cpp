@@ -82,7 +82,7 @@ Recorder::Recorder(const Params& p, std::filesystem::path snapshot_dir)
   fbin_ = p.output.field_bin;
   fz0_ = -A;
   fx0_ = 0.0;
-  fnx_ = std::max(1, static_cast<std::int32_t>(std::ceil(p.box.lx / fbin_ - 1e-9)));
+  fnx_ = field_columns(p);
   const auto k = static_cast<std::size_t>(p.derived.samples);
   time_.reserve(k), zcm_.reserve(k), wall_.reserve(k), n_below_.reserve(k);
 }
@@ -148,8 +148,7 @@ void Recorder::sample(const Simulation& sim) {
       const auto iz = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::floor((r.z - fz0_) / fbin_)));
       const std::size_t idx = static_cast<std::size_t>(iz) * static_cast<std::size_t>(fnx_) + static_cast<std::size_t>(ix);
       if (idx >= field_.size()) field_.resize((static_cast<std::size_t>(iz) + 1) * static_cast<std::size_t>(fnx_));
-      FieldBin& b = field_[idx];
-      b.count += 1, b.vx += v.x, b.vy += v.y, b.vz += v.z, b.v2 += norm2(v);
+      field_[idx].add(v.x, v.y, v.z);
     }
   }
 

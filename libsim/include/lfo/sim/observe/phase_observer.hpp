@@ -14,6 +14,8 @@
 // Units: d, t_g, m = 1.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -33,10 +35,17 @@ struct SampleView {
   const std::vector<Vec3>& w;  ///< angular velocities [1/t_g]
 };
 
-/// Sums of one (x, z') bin of one window.
-struct PhaseFieldBin {
+/// Sums of one bin of a 2-D (x, z) field: the recorder's lab-frame fields and the phase
+/// observer's windowed floor-frame ones.
+struct FieldBin {
   double count = 0, vx = 0, vy = 0, vz = 0, v2 = 0;
+  void add(double x, double y, double z) { count += 1, vx += x, vy += y, vz += z, v2 += x * x + y * y + z * z; }
 };
+
+/// Columns of the 2-D fields: bins of output.field_bin across l_x (at least one).
+inline std::int32_t field_columns(const Params& p) {
+  return std::max(1, static_cast<std::int32_t>(std::ceil(p.box.lx / p.output.field_bin - 1e-9)));
+}
 
 class PhaseObserver {
  public:
@@ -55,7 +64,7 @@ class PhaseObserver {
   double bin() const { return bin_; }
   double window() const { return window_; }
   std::int32_t nx() const { return nx_; }
-  const std::vector<std::vector<PhaseFieldBin>>& windows() const { return windows_; }
+  const std::vector<std::vector<FieldBin>>& windows() const { return windows_; }
   const std::vector<std::int64_t>& window_samples() const { return window_n_; }
   /// h(x, n): one row of nx() heights per stroboscopic sample (NaN where a bin holds no particle).
   const std::vector<double>& bed_height() const { return bed_height_; }
@@ -71,7 +80,7 @@ class PhaseObserver {
   std::int32_t nx_;
   std::vector<double> phi_bot_sum_;
   std::vector<std::int64_t> phi_bot_n_;
-  std::vector<std::vector<PhaseFieldBin>> windows_;
+  std::vector<std::vector<FieldBin>> windows_;
   std::vector<std::int64_t> window_n_;
   std::vector<double> bed_height_, kinetic_;
   std::vector<std::vector<double>> column_z_;  // scratch

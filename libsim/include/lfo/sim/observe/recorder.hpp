@@ -56,11 +56,6 @@ class Profile {
   std::vector<ProfileBin> bins_;
 };
 
-/// Sums per (x, z) bin of the 2-D fields.
-struct FieldBin {
-  double count = 0, vx = 0, vy = 0, vz = 0, v2 = 0;
-};
-
 class Recorder {
  public:
   /// `snapshot_dir` empty: no snapshots are written.
