@@ -7,6 +7,7 @@ full set's periods and seeds; box widths the quick set lacks are scaled from its
 """
 import glob
 import json
+import math
 import os
 import sys
 import tomllib
@@ -33,32 +34,34 @@ def main():
     full_periods = s["set"]["run.periods"] + s["set"].get("run.transient_periods", 0)
     cost = {}  # (lx, S) -> core-seconds per period
     for summ in glob.glob(os.path.join(quick, "*", "seed-*", "summary.json")):
-        d = os.path.dirname(summ)
         j = json.load(open(summ))
-        cfg = open(os.path.join(d, "config.toml")).read()
-        lx = float(cfg.split("[box]")[1].split("lx = ")[1].split("\n")[0])
-        S = float(cfg.split("strength = ")[1].split("\n")[0])
-        cost[(lx, S)] = j["wall_seconds"] / j["sim_periods"]
+        with open(os.path.join(os.path.dirname(summ), "config.toml"), "rb") as f:
+            cfg = tomllib.load(f)
+        cost[(cfg["box"]["lx"], cfg["drive"]["strength"])] = j["wall_seconds"] / j["sim_periods"]
+    if not cost:
+        sys.exit(f"estimate_full_set.py: {quick}: no finished run")
     grid = s.get("grid", {})
     lxs = grid.get("box.lx", [s["set"].get("box.lx", 5.0)])
     Ss = grid.get("drive.strength") or s.get("walk", {}).get("values")
     steps = 1
     if "walk" in s:
         steps = 2 if s["walk"].get("direction", "up-down") in ("up-down", "down-up") else 1
-    import math
-    total, longest, missing = 0.0, 0.0, []
+
+    def per_period(lx, S):
+        """The quick cost of (l_x, S); else of the nearest quick S (in log) in its widest box,
+        scaled by N ∝ l_x at fixed F and l_y."""
+        if (lx, S) in cost:
+            return cost[(lx, S)], False
+        near = min({k[1] for k in cost}, key=lambda q: abs(math.log(q / S)))
+        ref = max((k for k in cost if k[1] == near), key=lambda k: k[0])
+        return cost[ref] * lx / ref[0], True
+
+    total, longest, missing = 0.0, 0.0, 0
     for lx in lxs:
         chain = 0.0
         for S in Ss:
-            known = [k for k in cost if k[1] == S] or [k for k in cost if abs(math.log(k[1] / S)) == min(abs(math.log(q[1] / S)) for q in cost)]
-            if (lx, S) in cost:
-                c = cost[(lx, S)]
-            elif known:
-                # Nearest S in log (the same S where the quick set has it), the widest such box,
-                # scaled by N ∝ l_x at fixed F and l_y.
-                ref = max(known, key=lambda k: k[0])
-                c = cost[ref] * lx / ref[0]
-                missing.append((lx, S))
+            c, borrowed = per_period(lx, S)
+            missing += borrowed
             run = c * full_periods
             total += run * nseeds * steps
             chain += run * steps
@@ -68,7 +71,7 @@ def main():
     unit = "walk chain" if "walk" in s else "run"
     print(f"{spec}: {len(lxs)} widths x {len(Ss)} S{' x 2 legs' if steps == 2 else ''} x {nseeds} seeds x {full_periods:g} T:"
           f" {total / 3600:.1f} core-hours = {total / 3600 / 2:.1f} h on 2 cores; on a 64-core node max({total / 3600 / 64:.2f} h,"
-          f" the longest {unit} {longest / 3600:.2f} h)" + (f"; {len(missing)} points costed from a neighbouring quick point" if missing else ""))
+          f" the longest {unit} {longest / 3600:.2f} h)" + (f"; {missing} points costed from a neighbouring quick point" if missing else ""))
 
 
 if __name__ == "__main__":
