@@ -40,11 +40,11 @@ struct PhaseIndicators {
   double phi_max = nan;     ///< φ(z'_max)
   double phi_bot = nan;     ///< mean φ over z' ∈ [a, a + 2]
   double phi_bot_max = nan; ///< max over the phase (over two periods) of φ_bot(p)
-  double bed_doubling = nan;  ///< lag-1 correlation of the stroboscopic mean bed height: −1 for a bed bouncing with period 2T
+  double bed_doubling = nan;  ///< lag-1 correlation of the stroboscopic mean bed height: −1 for a bed bouncing with period 2T [PROPOSAL: not in §8]
   double density_inversion = nan;  ///< DI = φ_max/φ_bot
   double lift = nan;        ///< z'_max − a [d]
   double inhomogeneity = nan;      ///< H = std_x φ(x)/mean_x φ(x) over the dense layer |z' − z'_max| < 3, without
-                                   ///< the bins that reach within a of a side wall (their centres have less room)
+                                   ///< the bins that reach within a of a side wall (their centres have less room) [PROPOSAL]
   double mean_flow = nan;   ///< K_mf = ⟨|V|²⟩/⟨3 T_g/m⟩ over the dense layer
   int rolls = 0;            ///< R: sign changes of the smoothed V_z(x) at z'_max (whole window)
   std::vector<double> window_mean_flow, window_inhomogeneity;  ///< per window
@@ -52,10 +52,10 @@ struct PhaseIndicators {
   int persistent_windows = 0;  ///< longest run of consecutive convective windows with the same R
   double c2 = nan;          ///< period-doubling correlation ⟨δh(x,n) δh(x,n+1)⟩/⟨δh²⟩ (physics.md §8)
   double c2_2t = nan;       ///< the same two periods apart, ⟨δh(x,n) δh(x,n+2)⟩/⟨δh²⟩
-  double c2_flight = nan;   ///< one flight apart: c2_2t for a bed bouncing with period 2T (bed_doubling < −0.5), else c2
+  double c2_flight = nan;   ///< one flight apart: c2_2t for a bed bouncing with period 2T (bed_doubling < −0.5), else c2 [PROPOSAL: §8 uses c2]
   int x_mode = 0;           ///< dominant nonzero x-Fourier mode k of δh (k waves across l_x)
   double x_mode_share = nan;  ///< its share of the δh power
-  double kurtosis = nan;    ///< κ of the stroboscopic kinetic energy (3 for a Gaussian): the smallest over the windows
+  double kurtosis = nan;    ///< κ of the stroboscopic kinetic energy (3 for a Gaussian): the smallest over the windows [PROPOSAL: §8 takes the whole series]
   double kurtosis_all = nan;  ///< κ of the whole stroboscopic series
 };
 
