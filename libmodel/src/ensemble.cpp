@@ -329,6 +329,10 @@ EnsembleAnalysis analyse_ensemble(const std::vector<const RunData*>& runs, const
   a.fft_fit_disagree = std::isfinite(w_fit) && std::fabs(a.peak.omega0 - w_fit) > bin;
   if (a.fft_fit_disagree)
     a.warnings.push_back("the argmax and the fitted peak differ by more than the argmax's log bin: trust omega0_fit");
+  a.lfo_resolved = !a.peak.at_window_edge && std::isfinite(w_fit);
+  if (a.peak.at_window_edge)
+    a.warnings.push_back("no LFO peak: the spectrum's maximum is the window's lowest point (10 dω), a trend or a slow state "
+                         "change; omega0_fft and the ratio_* to it are not an LFO frequency (lfo_resolved = false)");
   if (runs.size() == 1) a.warnings.push_back("one run: every error is unknown (null); an ensemble of seeds gives them");
   // The ODEs, for the whole ensemble only (their ω₀ is a check of the pipeline, §7.1, §7.3).
   a.omega0_ode = kNaN;
@@ -345,7 +349,7 @@ std::vector<PowerLawRow> power_laws(const std::vector<EnsembleAnalysis>& ensembl
   // One law per amplitude and box (a width sweep at one A must not mix its widths).
   std::map<std::tuple<double, double, double>, std::vector<const EnsembleAnalysis*>> by_A;
   for (const auto& e : ensembles)
-    if (e.S > 0 && std::isfinite(e.value("omega0_fft"))) by_A[{e.A, e.lx, e.ly}].push_back(&e);
+    if (e.S > 0 && e.lfo_resolved) by_A[{e.A, e.lx, e.ly}].push_back(&e);
   std::vector<PowerLawRow> rows;
   for (const auto& [box, es] : by_A) {
     const double A = std::get<0>(box);

@@ -138,6 +138,9 @@ LfoPeak find_peak(const Spectrum& s, double omega_drive, int bins_per_decade, co
   peak.peak_psd = sm.psd[best];
   peak.bin_lo = sm.lo[best];
   peak.bin_hi = sm.hi[best];
+  peak.at_window_edge = true;
+  for (std::size_t i = 0; i < best; ++i)
+    if (sm.omega[i] >= win.lo) peak.at_window_edge = false;
   // Low-frequency plateau [10 Δω, ω₀/5] (physics.md §6.3) with its log-log slope.
   double sum = 0, n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
   for (std::size_t i = 0; i < sm.omega.size(); ++i)

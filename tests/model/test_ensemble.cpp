@@ -179,6 +179,42 @@ TEST(Ensemble, DiagnosticsFollowTheirDefinitions) {
   EXPECT_DOUBLE_EQ(a.value("omega0_cushion"), std::sqrt(1.67 / a.value("h_cushion")));
 }
 
+TEST(Ensemble, AnEnsembleWithoutAPeakIsNotAnLfo) {
+  // A column that drifts instead of oscillating (the A = 4, S = 64–100 beds of the column study,
+  // whose stroboscopic z_cm switches between a period-1 and a period-2 bounce): an overdamped
+  // relaxation with τ = 2000 t_g, whose PSD ∝ 1/(ω² + τ⁻²) falls monotonically from 10 Δω on.
+  // Its argmax is the window's lowest point, so it must be flagged and kept out of the power
+  // laws, which the oscillators at three other S still make (3 points, the minimum).
+  auto drifting = [](std::uint64_t seed, double S) {
+    RunData r = synthetic_run(seed, kWn, kGamma, 3000);
+    const double a = std::exp(-r.sample_interval / 2000.0);
+    std::mt19937_64 eng(seed);
+    std::normal_distribution<double> n(0.0, 1.0);
+    double x = 0;
+    for (double& z : r.z_cm.values) z = 10.0 + (x = a * x + std::sqrt(1 - a * a) * n(eng));
+    r.strength = S, r.ensemble_key = "drift";
+    return r;
+  };
+  std::vector<RunData> drift;
+  for (int s = 0; s < 3; ++s) drift.push_back(drifting(90 + s, 100));
+  const EnsembleAnalysis d = analyse_ensemble(pointers(drift), fast_options());
+  EXPECT_TRUE(d.peak.at_window_edge);
+  EXPECT_FALSE(d.lfo_resolved);
+  std::vector<EnsembleAnalysis> all{d};
+  for (double S : {64.0, 144.0, 400.0}) {
+    std::vector<RunData> runs;
+    for (int s = 0; s < 3; ++s) runs.push_back(synthetic_run(100 + s + static_cast<int>(S), kWn, kGamma, 3000));
+    for (auto& r : runs) r.strength = S;
+    all.push_back(analyse_ensemble(pointers(runs), fast_options()));
+    all.back().S = S;
+    EXPECT_TRUE(all.back().lfo_resolved) << "S = " << S;
+    EXPECT_FALSE(all.back().peak.at_window_edge) << "S = " << S;
+  }
+  all.front().S = 100;
+  for (const PowerLawRow& row : power_laws(all)) EXPECT_EQ(row.law.points, 3u) << row.quantity;
+  EXPECT_FALSE(power_laws(all).empty());
+}
+
 TEST(Ensemble, DuplicateFoldersAndSeedsAreRefused) {
   std::vector<RunData> runs{synthetic_run(1, kWn, kGamma, 200), synthetic_run(1, kWn, kGamma, 200)};
   runs[1].dir = "synthetic-1b";

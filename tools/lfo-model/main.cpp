@@ -86,6 +86,7 @@ nlohmann::json to_json(const EnsembleAnalysis& a) {
   g["omega0_over_omega_f"] = num(a.peak.omega0 / a.omega_f);
   g["f0"] = num(a.peak.omega0 / (2 * M_PI));
   g["fft_fit_disagree"] = a.fft_fit_disagree;
+  g["lfo_resolved"] = a.lfo_resolved;
   g["fit_window"] = {a.fit.window_lo, a.fit.window_hi};
   g["fit_points"] = a.fit.points;
   g["fit_PL"] = num(a.fit.ok ? a.fit.PL : NAN);  // P_L of P = P_L ω_n⁴/((ω_n² − ω²)² + γ²ω²) [d² t_g]
@@ -213,13 +214,13 @@ int cmd_fit(const std::vector<std::string>& given, FitOptions o) {
     if (!swept.empty()) std::cout << "point,";
     for (const auto& k : swept) std::cout << k << ",";
     for (std::size_t k = 0; k < std::size(cols); ++k) std::cout << (k ? "," : "") << cols[k];
-    std::cout << ",runs\n";
+    std::cout << ",runs,lfo_resolved\n";
     for (const auto& g : out) {
       if (!swept.empty()) std::cout << g.value("point", "") << ",";
       for (const auto& k : swept)
         std::cout << (g.contains("sweep_keys") && g["sweep_keys"].contains(k) ? g["sweep_keys"][k].dump() : std::string()) << ",";
       for (std::size_t k = 0; k < std::size(cols); ++k) std::cout << (k ? "," : "") << (g[cols[k]].is_null() ? std::string("") : g[cols[k]].dump());
-      std::cout << "," << g["runs"] << "\n";
+      std::cout << "," << g["runs"] << "," << g["lfo_resolved"] << "\n";
     }
     return kExitOk;
   }

@@ -76,6 +76,10 @@ struct EnsembleAnalysis {
   std::optional<double> omega0_full_equation;    ///< paper-literal (§7.3)
   std::optional<double> omega0_full_equation_corrected;
   bool fft_fit_disagree = false;  ///< |argmax − fit| exceeds the argmax's log bin
+  /// An LFO peak is resolved: the argmax is not the window's lowest point (peak.at_window_edge)
+  /// and the damped-oscillator fit converged. When false, omega0_fft is the window's edge (a trend,
+  /// a state change or a bed without an LFO), not an ω₀; power_laws leaves such ensembles out.
+  bool lfo_resolved = false;
   std::vector<std::string> warnings;
 };
 
@@ -90,7 +94,7 @@ std::vector<std::vector<std::size_t>> group_ensembles(const std::vector<RunData>
 EnsembleAnalysis analyse_ensemble(const std::vector<const RunData*>& runs, const EnsembleOptions& opt = {});
 
 /// Power laws y = a S^b across ensembles of one amplitude and box (≥ 3 values of S), weighted by the
-/// errors where every point has one: ω₀ from the argmax and the fit in rad/t_g and per drive
+/// errors where every point has one, over the ensembles with lfo_resolved: ω₀ from the argmax and the fit in rad/t_g and per drive
 /// period (ω₀ T = 2π ω₀/ω, rad per period), and A₀ in d.
 struct PowerLawRow {
   double A = 0, lx = 0, ly = 0;

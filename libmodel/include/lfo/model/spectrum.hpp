@@ -88,6 +88,9 @@ struct LfoPeak {
   double plateau_slope = 0.0;  ///< log-log slope over the P_low window
   bool plateau_ok = false;   ///< |slope| < 0.3
   double bin_lo = 0.0, bin_hi = 0.0;  ///< the DFT frequencies the argmax's log bin spans: its resolution
+  /// The argmax is the window's lowest smoothed point: the spectrum falls from 10 Δω upwards, so
+  /// the maximum is a trend or a slow state change, not a peak.
+  bool at_window_edge = false;
   // Damped-oscillator fit P = P_L ω_n⁴/((ω_n² − ω²)² + γ² ω²) of the peak region
   // (fit_oscillator_spectrum, lfo_fit.hpp) [PROPOSAL].
   double fit_omega_n = 0.0, fit_gamma = 0.0, fit_PL = 0.0;
