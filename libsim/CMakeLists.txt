@@ -8,6 +8,10 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_
 add_library(lfo_sim
   src/config.cpp
   src/drive.cpp
+  src/engine/cell_grid.cpp
+  src/engine/diagnostics.cpp
+  src/engine/neighbour_lists.cpp
+  src/engine/state.cpp
   src/lattice.cpp
   src/params.cpp
   src/pair_kernel.cpp

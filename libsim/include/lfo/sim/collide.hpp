@@ -116,4 +116,25 @@ inline Impulse collide_wall(SphereVelocity& s, const Vec3& n, const Vec3& v_wall
   return imp;
 }
 
+/// TC model (physics.md §5; Luding & McNamara, Granular Matter 1, 113 (1998)): a collision at
+/// `now` of a particle whose last collision was at `t_last` is non-dissipative when the time
+/// between them is shorter than t_c. A pair is elastic when either partner's test holds; walls carry
+/// no clock.
+inline bool tc_elastic(double now, double t_last, double t_c) { return now - t_last < t_c; }
+
+/// Resting-contact guard (physics.md §3.3) [PROPOSAL]: the smallest speed u_min = |f2| t_c/4 of a
+/// particle leaving the floor, f2 = −g − a_w its relative acceleration, so that the next contact
+/// falls inside the TC window (t_c/2 later) and a resting ball cannot make a Zeno cascade.
+inline double resting_guard_speed(double g, double wall_acceleration, double t_c) {
+  return std::fabs(-g - wall_acceleration) * t_c * 0.25;
+}
+
+/// The inward unit normal of a box wall by face: 0 x = 0, 1 x = l_x, 2 y = 0, 3 y = l_y, 4 the floor
+/// (physics.md §4.4).
+inline Vec3 wall_normal(std::uint8_t face) {
+  if (face >= 4) return Vec3{0.0, 0.0, 1.0};
+  const double sign = (face & 1) ? -1.0 : 1.0;
+  return face < 2 ? Vec3{sign, 0.0, 0.0} : Vec3{0.0, sign, 0.0};
+}
+
 }  // namespace lfo::sim

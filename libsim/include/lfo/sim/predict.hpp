@@ -118,4 +118,35 @@ struct SineFloorResult {
 SineFloorResult predict_floor_sine(const Drive& drive, double t0, double z, double vz, double radius, double g,
                                    double horizon);
 
+/// Neighbour-list renewal (engine.neighbours = "lists"; physics.md §9.2) [PROPOSAL]: the first time
+/// τ ≥ 0 at which the displacement d(τ) = d0 + v τ − (g τ²/2) ẑ from the list centre can reach h
+/// (= shell/2). Without gravity exactly: |d0 + v τ|² = h², the positive root in stable form. With
+/// gravity by steps of the bound |d(τ + s)| ≤ |d(τ)| + |v(τ)| s + g s²/2, each safe (renewing a
+/// little early is harmless, late would not be): conservative advancement, as for the sine floor
+/// (§3.4); at most four steps, stopping when a step is below 5% of τ. Already at or beyond h: 0.
+inline double list_renewal_time(const Vec3& d0, const Vec3& v, double h, double g) {
+  const double c = norm2(d0) - h * h;
+  double tau = 0.0;
+  if (c < 0.0) {
+    const double a2 = norm2(v);
+    if (g == 0.0) {
+      const double b = dot(d0, v);
+      const double D = std::sqrt(b * b - a2 * c);
+      tau = b <= 0.0 ? (a2 > 0.0 ? (D - b) / a2 : kNever) : -c / (b + D);
+    } else {
+      for (int it = 0; it < 4; ++it) {
+        const Vec3 d = d0 + tau * v - Vec3{0.0, 0.0, 0.5 * g * tau * tau};
+        const double room = h - norm(d);
+        if (room <= 0.0) break;
+        const double vz = v.z - g * tau;
+        const double speed2 = v.x * v.x + v.y * v.y + vz * vz;
+        const double step = 2.0 * room / (std::sqrt(speed2) + std::sqrt(speed2 + 2.0 * g * room));
+        tau += step;
+        if (step < 0.05 * tau) break;
+      }
+    }
+  }
+  return tau;
+}
+
 }  // namespace lfo::sim

@@ -22,6 +22,7 @@
 #include "lfo/sim/calendar.hpp"
 #include "lfo/sim/collide.hpp"
 #include "lfo/sim/drive.hpp"
+#include "lfo/sim/engine/cell_grid.hpp"
 #include "lfo/sim/io/blob.hpp"
 #include "lfo/sim/lattice.hpp"
 #include "lfo/sim/params.hpp"
@@ -153,10 +154,11 @@ class Simulation {
   double predict_floor(std::uint32_t i, const Vec3& ri, const Vec3& vi, double horizon);
   void advance_particle(std::uint32_t i);
   void process_pair(std::uint32_t i);
-  void process_floor(std::uint32_t i);
-  void process_side_wall(std::uint32_t i, std::uint8_t face);
+  /// A wall contact: the floor (face 4) or a side wall (0 −x, 1 +x, 2 −y, 3 +y).
+  void process_wall(std::uint32_t i, std::uint8_t face);
   void process_cell(std::uint32_t i, std::uint8_t face);
   void process_neighbour_list(std::uint32_t i);
+  void setup_lists();
   std::uint32_t find_neighbours(std::uint32_t i);
   void build_list(std::uint32_t i);
   /// The entry by which neighbour j (of entry e in i's list) sees i: the opposite image, c ↦ 26 − c.
@@ -177,27 +179,14 @@ class Simulation {
   void check_particle(std::uint32_t i) const;
   void validate_restored(const std::vector<double>& times) const;
 
-  // Cells (physics.md §9.2).
+  // Cells (physics.md §9.2; engine/cell_grid.hpp).
   void cell_setup();
-  std::uint32_t cell_index(std::int32_t cx, std::int32_t cy, std::int32_t cz) const {
-    return static_cast<std::uint32_t>(cx + nx_ * (cy + ny_ * cz));
-  }
-  void cell_insert(std::uint32_t i);
-  void cell_remove(std::uint32_t i);
-  void grow_layers(std::int32_t nz);
-  /// Sets particle i's cell coordinates from position r (clamped to the grid; in an open box the
-  /// layer is not clamped from above — the caller grows the grid).
-  void locate_cell(std::uint32_t i, const Vec3& r);
   /// Gap between a centre at r and side wall `face` (0 x = a, 1 x = l_x − a, 2 y = a, 3 y = l_y − a).
   double side_gap(std::uint8_t face, const Vec3& r) const {
-    return face == 0 ? r.x - 0.5 : face == 1 ? Lx_ - 0.5 - r.x : face == 2 ? r.y - 0.5 : Ly_ - 0.5 - r.y;
+    return face == 0 ? r.x - 0.5 : face == 1 ? grid_.Lx - 0.5 - r.x : face == 2 ? r.y - 0.5 : grid_.Ly - 0.5 - r.y;
   }
-  /// Calls f(cell, sx, sy, sz) for the up to 27 cells around (cx, cy, cz), in z, y, x order;
-  /// (sx, sy, sz) is the periodic image shift of that cell's particles (0 without a wrap).
-  template <class F>
-  void for_each_neighbour_cell(std::int32_t cx, std::int32_t cy, std::int32_t cz, F&& f) const;
   bool floor_candidate(std::uint32_t i) const {
-    return has_floor_ && (lists_ ? R_[i].z <= floor_reach_ : cz_[i] <= floor_rows_);
+    return has_floor_ && (lists_ ? R_[i].z <= floor_reach_ : grid_.cz[i] <= floor_rows_);
   }
 
   Params params_;
@@ -266,14 +255,8 @@ class Simulation {
   bool initial_build_ = false;
 
   // Cells (indexed by list centres in "lists" mode, by current positions in "cells" mode).
-  std::int32_t nx_ = 1, ny_ = 1, nz_ = 1;
-  double hx_ = 1, hy_ = 1, hz_ = 1, ox_ = 0, oy_ = 0, oz_ = 0;
-  bool px_ = false, py_ = false, pz_ = false;
-  double Lx_ = 0, Ly_ = 0, Lz_ = 0;
+  engine::CellGrid grid_;
   std::int32_t floor_rows_ = 0;  ///< rows 0..floor_rows_ can reach the floor
-  std::vector<std::int32_t> head_;
-  std::vector<std::int32_t> next_, prev_;
-  std::vector<std::int32_t> cx_, cy_, cz_;
 
   Calendar calendar_;
   double now_ = 0.0;

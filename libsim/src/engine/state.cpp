@@ -1,0 +1,156 @@
+// The engine's state as a whole (Simulation's members): checkpoints (save, restore and the
+// validation of a restored state), memory, and the renumbering of particles in cell order.
+#include "lfo/sim/simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "engine/engine_detail.hpp"
+#include "lfo/sim/kinematics.hpp"
+#include "lfo/sim/predict.hpp"
+
+namespace lfo::sim {
+using namespace engine_detail;
+
+void Simulation::reorder() {
+  // Renumber the particles in cell order, so that the particles a prediction reads are close in
+  // memory (the engine's cost per event then stays flat in N). Everything that holds an index is
+  // permuted or remapped; the calendar keeps every slot's time. Deterministic: the same run
+  // renumbers at the same collisions in the same way.
+  const auto n = static_cast<std::uint32_t>(k_.size());
+  // Cells in Morton (Z-curve) order: neighbours in all three directions stay close in memory.
+  const std::vector<std::uint32_t> order = grid_.morton_order();
+  std::vector<std::int32_t> newidx(n);
+  for (std::uint32_t k = 0; k < n; ++k) newidx[order[k]] = static_cast<std::int32_t>(k);
+  auto permute = [&](auto& v) {
+    auto old = v;
+    for (std::uint32_t k = 0; k < n; ++k) v[k] = old[order[k]];
+  };
+  std::vector<double> times(n + kGlobalSlots);
+  for (std::uint32_t g = 0; g < kGlobalSlots; ++g) times[g] = calendar_.time(g);
+  for (std::uint32_t k = 0; k < n; ++k) times[k + kGlobalSlots] = calendar_.time(order[k] + kGlobalSlots);
+  permute(k_);
+  permute(ncoll_);
+  permute(t_last_);
+  permute(w_);
+  permute(book_);
+  permute(id_);
+  grid_.permute(order);
+  for (std::uint32_t k = 0; k < n; ++k) {
+    if (k_[k].last_partner >= 0) k_[k].last_partner = newidx[k_[k].last_partner];
+    if (book_[k].ev.partner >= 0) book_[k].ev.partner = newidx[book_[k].ev.partner];
+    if (book_[k].ev2.partner >= 0) book_[k].ev2.partner = newidx[book_[k].ev2.partner];
+    slot_of_[id_[k]] = k;
+  }
+  if (lists_) {
+    permute(R_);
+    std::vector<std::uint32_t> lists(list_.size(), 0);
+    for (std::uint32_t k = 0; k < n; ++k) {
+      const std::uint32_t old = order[k];
+      for (std::uint32_t m = 0; m < k_[k].list_count; ++m) {
+        const std::uint32_t e = list_[static_cast<std::size_t>(old) * cap_ + m];
+        lists[static_cast<std::size_t>(k) * cap_ + m] = static_cast<std::uint32_t>(newidx[e & kIndexMask]) | (e & ~kIndexMask);
+      }
+    }
+    list_.swap(lists);
+  }
+  grid_.rebuild();
+  calendar_.assign(times);
+}
+
+void Simulation::save_state(io::BlobWriter& w) const {
+  w.put(static_cast<std::uint64_t>(k_.size()));
+  w.put(now_), w.put(segment_), w.put(sample_k_), w.put(zeno_time_), w.put(zeno_count_), w.put(next_reorder_);
+  w.put(stats_);
+  w.put(k_), w.put(ncoll_), w.put(t_last_), w.put(w_), w.put(book_);
+  w.put(id_), w.put(slot_of_), w.put(R_), w.put(list_), w.put(cap_);
+  grid_.save(w);
+  w.put(calendar_.times());
+}
+
+void Simulation::restore_state(io::BlobReader& r) {
+  std::uint64_t n = 0;
+  r.get(n);
+  if (n != k_.size()) throw std::runtime_error("checkpoint holds " + std::to_string(n) + " particles, the config " + std::to_string(k_.size()));
+  r.get(now_), r.get(segment_), r.get(sample_k_), r.get(zeno_time_), r.get(zeno_count_), r.get(next_reorder_);
+  r.get(stats_);
+  r.get(k_), r.get(ncoll_), r.get(t_last_), r.get(w_), r.get(book_);
+  r.get(id_), r.get(slot_of_), r.get(R_), r.get(list_), r.get(cap_);
+  grid_.restore(r);
+  std::vector<double> times;
+  r.get(times);
+  const std::size_t slots = k_.size() + kGlobalSlots;
+  validate_restored(times);
+  times.resize(slots);
+  calendar_.reset(static_cast<std::uint32_t>(slots));
+  calendar_.assign(times);
+}
+
+/// Every size, index, count and number of a restored state is checked against the config before
+/// the engine touches it: a forged checkpoint with a valid checksum is refused, never followed
+/// out of bounds or run on garbage (issue #12.7).
+void Simulation::validate_restored(const std::vector<double>& times) const {
+  const std::size_t n = k_.size();
+  auto bad = [](const std::string& what) { throw std::runtime_error("checkpoint state is inconsistent: " + what); };
+  for (std::size_t m : {ncoll_.size(), t_last_.size(), w_.size(), book_.size(), id_.size(), slot_of_.size()})
+    if (m != n) bad("an array of " + std::to_string(m) + " entries for " + std::to_string(n) + " particles");
+  if (const std::string grid = grid_.validate(n); !grid.empty()) bad(grid);
+  // The calendar stores its leaves padded to a power of two.
+  if (times.size() < n + kGlobalSlots || times.size() > 2 * (n + kGlobalSlots) + 64)
+    bad("the calendar holds " + std::to_string(times.size()) + " slots");
+  if (!(std::isfinite(now_) && now_ >= 0) || segment_ < 0 || sample_k_ < 0 || sample_k_ > params_.derived.samples + 1)
+    bad("clock, segment or sample counter out of range");
+  if (lists_ ? (cap_ < 4 || cap_ % 4 != 0 || cap_ > n + 64 || R_.size() != n || list_.size() != n * cap_)
+             : (!R_.empty() || !list_.empty()))
+    bad("the neighbour lists' sizes");
+  const auto particle = [n](std::int64_t j) { return j >= 0 && static_cast<std::size_t>(j) < n; };
+  std::vector<char> seen(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Kinematics& k = k_[i];
+    for (double x : {k.r.x, k.r.y, k.r.z, k.v.x, k.v.y, k.v.z, k.t, w_[i].x, w_[i].y, w_[i].z})
+      if (!std::isfinite(x)) bad("a non-finite position, velocity, spin or time of particle " + std::to_string(i));
+    if (k.t > now_ || !(t_last_[i] <= now_)) bad("particle " + std::to_string(i) + " has a time after the clock");
+    if (!(particle(k.last_partner) || k.last_partner == -1 || k.last_partner == kFloorPartner ||
+          (k.last_partner <= kWallPartner && k.last_partner > kWallPartner - 4)))
+      bad("particle " + std::to_string(i) + "'s last partner");
+    if (lists_ && k.list_count > cap_) bad("particle " + std::to_string(i) + "'s list count");
+    if (!particle(id_[i]) || seen[id_[i]]++ || slot_of_[id_[i]] != i) bad("the particle numbering is not a permutation");
+    for (const ParticleEvent* e : {&book_[i].ev, &book_[i].ev2})
+      if (static_cast<std::size_t>(e->type) >= kEventTypes || e->face > 5 || !(e->partner == -1 || particle(e->partner)))
+        bad("particle " + std::to_string(i) + "'s event");
+    if (lists_) {
+      const std::uint32_t* list = &list_[i * cap_];
+      for (std::uint32_t m = 0; m < cap_; ++m)  // the spare entries too: the 4-wide kernel reads them
+        if ((list[m] & kIndexMask) >= n || (list[m] >> kImageShift) > 26u) bad("particle " + std::to_string(i) + "'s list");
+      for (double x : {R_[i].x, R_[i].y, R_[i].z})
+        if (!std::isfinite(x)) bad("particle " + std::to_string(i) + "'s list centre");
+    }
+    // The cell holds what indexes it: the list centre (lists) or the position (cells), to 1e-6 d
+    // at a face; and a position stays within shell/2 of its list centre (the renewal's trigger).
+    // This also bounds every height by the grid (a forged z = 1e300 would size the profiles).
+    if (!grid_.holds(static_cast<std::uint32_t>(i), lists_ ? R_[i] : k.r, 1e-6) || (lists_ && norm(k.r - R_[i]) > 0.5 * shell_ + 1e-6))
+      bad("particle " + std::to_string(i) + " is not where its cell or list centre says");
+    // Speeds: far above anything the drive and a fall from the grid's top can give (a forged
+    // 1e300 would carry a particle out of every range before its next event).
+    const double top = grid_.oz + (grid_.nz + 1) * grid_.hz + params_.drive.amplitude;
+    const double v_max = 1e4 + 100.0 * params_.derived.max_wall_speed + 10.0 * std::sqrt(2.0 * g_ * std::max(top, 0.0));
+    if (!(norm(k.v) <= v_max) || !(norm(w_[i]) <= 1e3 * v_max)) bad("particle " + std::to_string(i) + " moves faster than " + std::to_string(v_max));
+    // Inside the box at its own time (walls exactly; the floor with the drive's reach).
+    if ((!grid_.px && (k.r.x < 0.5 - 1e-6 || k.r.x > grid_.Lx - 0.5 + 1e-6)) || (!grid_.py && (k.r.y < 0.5 - 1e-6 || k.r.y > grid_.Ly - 0.5 + 1e-6)) ||
+        (has_floor_ && k.r.z < -params_.drive.amplitude + 0.5 - 1e-6))
+      bad("particle " + std::to_string(i) + " lies outside the box");
+  }
+  for (std::size_t s = 0; s < n + kGlobalSlots; ++s)
+    if (std::isnan(times[s]) || times[s] < now_ - 1e-9 * (1.0 + now_)) bad("an event time before the clock");
+}
+
+std::size_t Simulation::memory_bytes() const {
+  auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  return bytes(k_) + bytes(ncoll_) + bytes(t_last_) + bytes(w_) + bytes(book_) + bytes(R_) + bytes(list_) + grid_.memory_bytes() +
+         calendar_.memory_bytes();
+}
+
+}  // namespace lfo::sim
