@@ -76,6 +76,7 @@ endif()
 lfo_add_test(test_sim_calendar SOURCES sim/test_calendar.cpp LIBS lfo::sim)
 lfo_add_test(test_sim_predict SOURCES sim/test_predict.cpp LIBS lfo::sim)
 lfo_add_test(test_sim_collide SOURCES sim/test_collide.cpp LIBS lfo::sim)
+lfo_add_test(test_sim_cell_grid SOURCES sim/test_cell_grid.cpp LIBS lfo::sim)
 lfo_add_test(test_sim_engine SOURCES sim/test_engine.cpp LIBS lfo::sim)
 lfo_add_test(test_sim_observe SOURCES sim/test_observe.cpp LIBS lfo::sim HDF5::HDF5)
 
