@@ -1,0 +1,155 @@
+#!/usr/bin/python3
+"""The column study's numbers (issue #13; docs/reproduction.md): fits every point of one or more
+`lfo-sim sweep` folders with lfo-model and writes, per sweep, under --out:
+
+    NAME.json       lfo-model fit DIR --json (every key of every point, and the power laws)
+    NAME.csv        lfo-model fit DIR --csv
+    NAME.md         the tables docs/reproduction.md quotes: per point ω₀, ω₀T, A₀, I₀, Q, the
+                    models' ratios and m_g/m_s with their errors; the power laws; the per-claim
+                    figures (A₀(400)/A₀(64), the A = 0.4/1 collapse, the models' ranges); and the
+                    set's cost (runs, events, wall time) from its summary.json files
+
+    /usr/bin/python3 data/studies/column_report.py --lfo-model build/tools/lfo-model \
+        --out data/results runs/column-study runs/width-study
+
+Unfinished runs are left out (lfo-model says how many); each table says how many runs made
+each point. Needs only the Python standard library.
+"""
+import argparse
+import glob
+import json
+import math
+import os
+import subprocess
+import sys
+
+
+def fit(lfo_model, sweep, fmt):
+    out = subprocess.run([lfo_model, "fit", sweep, fmt], capture_output=True, text=True)
+    if out.returncode != 0:
+        sys.exit(f"column_report.py: lfo-model fit {sweep} {fmt} failed: {out.stderr.strip()}")
+    return out.stdout, out.stderr.strip()
+
+
+def num(x, digits=3):
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "–"
+    return f"{x:.{digits}g}"
+
+
+def pm(e, key, digits=3):
+    v, err = e.get(key), e.get(key + "_error")
+    if v is None:
+        return "–"
+    return num(v, digits) + (f" ± {num(err, 2)}" if err is not None else "")
+
+
+def cost(sweep):
+    """Runs, events and wall seconds of the finished runs, per amplitude and width."""
+    rows = {}
+    for path in glob.glob(os.path.join(sweep, "*", "seed-*", "summary.json")):
+        point = os.path.dirname(os.path.dirname(path))
+        cfg = open(os.path.join(os.path.dirname(path), "config.toml")).read()
+        s = json.load(open(path))
+        key = (amplitude_of(cfg), lx_of(cfg))
+        r = rows.setdefault(key, {"runs": 0, "events": 0, "wall": 0.0, "max_wall": 0.0, "max_point": ""})
+        r["runs"] += 1
+        r["events"] += s["events"]
+        r["wall"] += s["wall_seconds"]
+        if s["wall_seconds"] > r["max_wall"]:
+            r["max_wall"], r["max_point"] = s["wall_seconds"], os.path.basename(point)
+    return rows
+
+
+def toml_value(cfg, section, key):
+    sec = None
+    for line in cfg.splitlines():
+        line = line.split("#")[0].strip()
+        if line.startswith("["):
+            sec = line.strip("[]")
+        elif sec == section and line.startswith(key + " ") or sec == section and line.startswith(key + "="):
+            return float(line.split("=", 1)[1])
+    return float("nan")
+
+
+def amplitude_of(cfg):
+    return toml_value(cfg, "drive", "amplitude")
+
+
+def lx_of(cfg):
+    return toml_value(cfg, "box", "lx")
+
+
+def report(name, d, note, costs):
+    es = sorted(d["ensembles"], key=lambda e: (e["A"], e["lx"], e["S"]))
+    L = [f"# {name}: the fitted points", "", f"From `lfo-model fit` over the finished runs ({note or 'all finished'}).",
+         "Errors: jackknife over seeds, 1σ; `–`: unknown (one run) or not computed. ω₀ in rad/t_g, ω₀T in",
+         "rad per drive period, A₀ = σ(z_cm) in d. ratio_*: model ω₀ / fitted ω₀.", "",
+         "| A | l_x | S | runs | ω₀ (fit) | ω₀T | A₀ | I₀ | Q | continuum/fit | thermodynamic/fit | cushion/fit | m_g/m_s | LFO |",
+         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for e in es:
+        w = e.get("omega0_fit")
+        wT = None if w is None else 2 * math.pi * w / e["omega_f"]
+        L.append(f"| {e['A']:g} | {e['lx']:g} | {num(e['S'], 4)} | {e['runs']} | {pm(e, 'omega0_fit', 4)} | {num(wT)} | "
+                 f"{pm(e, 'A0')} | {pm(e, 'I0')} | {num(e.get('Q_fit'))} | {pm(e, 'ratio_continuum_fit')} | "
+                 f"{pm(e, 'ratio_thermodynamic_fit')} | {pm(e, 'ratio_cushion_fit')} | {pm(e, 'm_g_over_m_s')} | "
+                 f"{'yes' if e.get('lfo_resolved') else '**no**'} |")
+    L += ["", "## Power laws y = a S^b (95% interval of b; resolved points only)", "",
+          "| A | l_x | quantity | b | interval | points | r² |", "|---|---|---|---|---|---|---|"]
+    for p in d.get("power_laws", []):
+        L.append(f"| {p['A']:g} | {p['lx']:g} | {p['quantity']} | {p['exponent']:.3f} | "
+                 f"[{p['exponent_low']:.3f}, {p['exponent_high']:.3f}] | {p['points']} | {p['r2']:.3f} |")
+    # Per-claim figures.
+    by = {(e["A"], e["lx"], round(e["S"])): e for e in es}
+    L += ["", "## Figures the claims use", ""]
+    for A in sorted({e["A"] for e in es}):
+        a64, a400 = by.get((A, 5.0, 64)), by.get((A, 5.0, 400))
+        if a64 and a400 and a64.get("A0") and a400.get("A0"):
+            L.append(f"* A = {A:g}: A₀(400)/A₀(64) = {a400['A0'] / a64['A0']:.2f}")
+    for S in sorted({round(e["S"]) for e in es}):
+        e04, e1 = by.get((0.4, 5.0, S)), by.get((1.0, 5.0, S))
+        if e04 and e1 and e04.get("omega0_fit") and e1.get("omega0_fit"):
+            err = math.hypot(e04.get("omega0_fit_error") or 0, e1.get("omega0_fit_error") or 0)
+            L.append(f"* S = {S}: ω₀(A = 0.4)/ω₀(A = 1) = {e04['omega0_fit'] / e1['omega0_fit']:.3f} "
+                     f"(difference {e04['omega0_fit'] - e1['omega0_fit']:+.4f} ± {err:.4f} rad/t_g)")
+    for key, label in (("ratio_continuum_fit", "continuum/fit"), ("ratio_thermodynamic_fit", "thermodynamic/fit"),
+                       ("ratio_cushion_fit", "cushion/fit"), ("m_g_over_m_s", "m_g/m_s")):
+        for sel, what in ((lambda e: e["A"] <= 1 and e["S"] >= 143.9, "A ≤ 1, S ≥ 144"), (lambda e: True, "every resolved point")):
+            v = [e[key] for e in es if sel(e) and e.get("lfo_resolved") and e.get(key) is not None]
+            if v:
+                L.append(f"* {label}, {what}: {min(v):.3f} … {max(v):.3f} ({len(v)} points)")
+    L += ["", "## Cost (finished runs, this 2-core machine, wall time while other work shared it)", "",
+          "| A | l_x | runs | events | wall [core-h] | longest run |", "|---|---|---|---|---|---|"]
+    for (A, lx), r in sorted(costs.items()):
+        L.append(f"| {A:g} | {lx:g} | {r['runs']} | {r['events']:.3g} | {r['wall'] / 3600:.2f} | "
+                 f"{r['max_point']} ({r['max_wall']:.0f} s) |")
+    return "\n".join(L) + "\n"
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("sweeps", nargs="+")
+    ap.add_argument("--lfo-model", required=True)
+    ap.add_argument("--out", required=True)
+    a = ap.parse_args()
+    os.makedirs(a.out, exist_ok=True)
+    for sweep in a.sweeps:
+        if not os.path.exists(os.path.join(sweep, "sweep.json")):
+            sys.exit(f"column_report.py: {sweep}: not a sweep folder (no sweep.json)")
+        name = os.path.basename(os.path.normpath(sweep))
+        js, note = fit(a.lfo_model, sweep, "--json")
+        csv, _ = fit(a.lfo_model, sweep, "--csv")
+        d = json.loads(js)
+        if isinstance(d, list):
+            d = {"ensembles": d, "power_laws": []}
+        note = note.replace("lfo-model: note: ", "")
+        for ext, text in (("json", js), ("csv", csv), ("md", report(name, d, note, cost(sweep)))):
+            path = os.path.join(a.out, f"{name}.{ext}")
+            with open(path + ".tmp", "w") as f:
+                f.write(text)
+            os.replace(path + ".tmp", path)
+        print(f"column_report.py: {name}: {len(d['ensembles'])} points into {a.out}/{name}.{{json,csv,md}}")
+
+
+if __name__ == "__main__":
+    main()
