@@ -20,16 +20,9 @@ namespace {
 /// Periodic cube of N smooth elastic spheres at packing fraction φ, no gravity; the lattice
 /// spacing is the largest simple-cubic one that holds N (it melts within a few collisions).
 Params hard_spheres(std::int64_t n, double phi) {
-  const double L = std::cbrt(static_cast<double>(n) * std::numbers::pi / 6.0 / phi);
-  const double side = std::ceil(std::cbrt(static_cast<double>(n)) - 1e-9);
-  const double spacing = std::floor(L / side * 1e6) / 1e6;
-  const double pert = std::max(0.0, std::floor((spacing - 1.0) / 2.0 * 1e6) / 1e6 - 1e-6);
-  const std::string l = format_number(L);
-  return parse_config("[box]\nlx=" + l + "\nly=" + l + "\nlz=" + l +
-                      "\nx='periodic'\ny='periodic'\nz='periodic'\n[particles]\nn=" + std::to_string(n) +
-                      "\nrough=false\n[drive]\nshape='none'\n[gravity]\ng=0.0\n[collision]\nnormal_restitution=1.0\n"
-                      "friction=0.0\ntc=0.0\n[init]\nspacing=" + format_number(spacing) + "\nperturbation=" +
-                      format_number(pert) + "\n[run]\nduration=1e9\nsample_interval=1e9\n");
+  const std::vector<std::string> smooth{"particles.rough=false"};
+  return parse_config(bulk_config_toml(n, phi) + "[collision]\nnormal_restitution=1.0\nfriction=0.0\ntc=0.0\n[run]\nduration=1e9\nsample_interval=1e9\n",
+                      smooth, "bench");
 }
 
 void BM_ElasticHardSpheres(benchmark::State& state) {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <numbers>
 #include <type_traits>
 #include <variant>
 #include <sstream>
@@ -325,6 +326,19 @@ std::string toml_string(const std::string& s) {
   return out + '"';
 }
 }  // namespace
+
+std::string bulk_config_toml(std::int64_t n, double phi) {
+  if (n < 1 || !(phi > 0 && phi < 0.74)) throw ConfigError("bulk config: n = " + std::to_string(n) + ", phi = " + format_number(phi, false) +
+                                                           ": allowed n >= 1 and 0 < phi < 0.74");
+  const double L = std::cbrt(static_cast<double>(n) * std::numbers::pi / 6.0 / phi);
+  const double side = std::ceil(std::cbrt(static_cast<double>(n)) - 1e-9);
+  const double spacing = std::floor(L / side * 1e6) / 1e6;
+  const double pert = std::max(0.0, std::floor((spacing - 1.0) / 2.0 * 1e6) / 1e6 - 1e-6);
+  const std::string l = format_number(L);
+  return "[box]\nlx=" + l + "\nly=" + l + "\nlz=" + l + "\nx='periodic'\ny='periodic'\nz='periodic'\n[particles]\nn=" +
+         std::to_string(n) + "\n[drive]\nshape='none'\n[gravity]\ng=0.0\n[init]\nspacing=" + format_number(spacing) +
+         "\nperturbation=" + format_number(pert) + "\n";
+}
 
 std::string format_number(double x, bool toml_float) {
   if (std::isinf(x)) return x > 0 ? "inf" : "-inf";

@@ -199,12 +199,8 @@ TEST(EngineBulk, ElasticHardSpheresPressureNearCarnahanStarling) {
   // elastic spheres. Z_KLM(0.3) = 3.98426. With ~100 collisions per particle the statistical
   // error of Z is about 1%; 4% catches a wrong virial or a missed collision.
   const double phi = 0.3, n = 500;
-  const double L = std::cbrt(n * std::numbers::pi / 6.0 / phi);
-  const std::string l = std::to_string(L);
-  const Params p = params("[box]\nlx=" + l + "\nly=" + l + "\nlz=" + l +
-                          "\nx='periodic'\ny='periodic'\nz='periodic'\n[particles]\nn=500\nrough=false\n"
-                          "[drive]\nshape='none'\n[gravity]\ng=0.0\n[collision]\nnormal_restitution=1.0\nfriction=0.0\n"
-                          "[init]\nspacing=1.1\nperturbation=0.05\n[run]\ntransient=5.0\nduration=10.0\n");
+  const Params p = params(bulk_config_toml(500, phi) + "[collision]\nnormal_restitution=1.0\nfriction=0.0\n[run]\ntransient=5.0\nduration=10.0\n",
+                          {"particles.rough=false"});
   Simulation sim(p);
   sim.run();
   const Statistics& s = sim.statistics();

@@ -66,4 +66,12 @@ std::span<const std::string_view> config_keys();
 /// values so that TOML reads them back as floats (writers); messages use the plain form.
 std::string format_number(double x, bool toml_float = true);
 
+/// The config of the standard bulk: a periodic cube of N spheres at packing fraction φ, without
+/// gravity or drive, started on the largest simple-cubic lattice that holds N (spacing and
+/// perturbation rounded down to 1e-6 d so that no two spheres overlap), with the defaults' rough
+/// inelastic collisions: validation.md T4–T7 and the φ = 0.45 benchmark override what they need
+/// (e.g. particles.rough=false, collision.normal_restitution=1). One home for the tests, the
+/// validation suite and bench/.
+std::string bulk_config_toml(std::int64_t n, double phi);
+
 }  // namespace lfo::sim
