@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <numbers>
 #include <string>
 
@@ -192,6 +194,48 @@ TEST(EngineDeterminism, SameConfigAndSeedSameBits) {
   Simulation c(params(kColumn, {"run.periods=20", "init.seed=7"}));
   c.run();
   EXPECT_NE(a.position(0), c.position(0));
+}
+
+namespace {
+/// FNV-1a 64 over the final state (positions, velocities, spins by initial index) and the event
+/// counts: any change of the engine's arithmetic or event order changes it.
+std::uint64_t state_hash(const Simulation& sim) {
+  std::uint64_t h = 14695981039346656037ull;
+  auto bytes = [&](const void* p, std::size_t n) {
+    for (std::size_t k = 0; k < n; ++k) h = (h ^ static_cast<const unsigned char*>(p)[k]) * 1099511628211ull;
+  };
+  for (std::size_t i = 0; i < sim.size(); ++i) {
+    const Vec3 r = sim.position(i), v = sim.velocity(i), w = sim.angular_velocity(i);
+    bytes(&r, sizeof r), bytes(&v, sizeof v), bytes(&w, sizeof w);
+  }
+  const Statistics& s = sim.statistics();
+  bytes(s.events_by_type.data(), sizeof s.events_by_type);
+  return h;
+}
+}  // namespace
+
+TEST(EngineDeterminism, ArithmeticChecksumOfShortRuns) {
+  // A regression guard, not a physics check (issue #10): the final state of three short runs —
+  // the built-in column (neighbour lists, bi-parabolic floor), the same in "cells" mode, and a
+  // periodic sine-driven box — hashed bit for bit. A refactoring must keep these; a change that
+  // alters the arithmetic on purpose (a new rule, another event order) updates them and says why
+  // in docs/validation.md. The values hold for this build (x86-64, GCC 12, no -ffast-math, no
+  // FMA contraction); the AVX and scalar pair kernels give the same bits (LFO_SIMD=off). Recorded
+  // on the engine before the rooms refactoring (commit dd732a0) and unchanged by it.
+  const std::vector<std::string> column{"run.periods=20", "run.transient_periods=0"};
+  std::vector<std::string> cells = column;
+  cells.push_back("engine.neighbours=cells");
+  const std::vector<std::string> periodic{"run.periods=20", "run.transient_periods=0", "box.x=periodic", "box.y=periodic",
+                                          "box.lx=10", "box.ly=6", "drive.shape=sine"};
+  const std::pair<const std::vector<std::string>*, std::uint64_t> cases[] = {
+      {&column, 0xfea3a77940937e5aull}, {&cells, 0x9bcdd76e365a2de9ull}, {&periodic, 0xd066a774f2d6d3dcull}};
+  for (const auto& [sets, expected] : cases) {
+    Simulation sim(default_config(*sets));
+    sim.run();
+    std::printf("[figure] checksum %s: 0x%016llxull after %llu events\n", sets->back().c_str(),
+                static_cast<unsigned long long>(state_hash(sim)), static_cast<unsigned long long>(sim.statistics().events));
+    EXPECT_EQ(state_hash(sim), expected) << sets->back();
+  }
 }
 
 TEST(EngineBulk, ElasticHardSpheresPressureNearCarnahanStarling) {
