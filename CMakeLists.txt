@@ -59,6 +59,7 @@ find_package(Threads REQUIRED)
 # Components
 # ---------------------------------------------------------------------------------------------
 include(GNUInstallDirs)
+add_subdirectory(libbase)
 add_subdirectory(libmodel)
 add_subdirectory(libsim)
 if(LFO_BUILD_TOOLS)
@@ -78,12 +79,12 @@ endif()
 # Install: libraries, headers, tools, data and a CMake package (find_package(lfo) -> lfo::model, lfo::sim)
 # ---------------------------------------------------------------------------------------------
 include(CMakePackageConfigHelpers)
-install(TARGETS lfo_sim lfo_model lfo_warnings EXPORT lfoTargets
+install(TARGETS lfo_base lfo_sim lfo_model lfo_warnings EXPORT lfoTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY libsim/include/ libmodel/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY libbase/include/ libsim/include/ libmodel/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY data/configs DESTINATION ${CMAKE_INSTALL_DATADIR}/lfo)
 install(EXPORT lfoTargets NAMESPACE lfo:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lfo)
 configure_package_config_file(cmake/lfoConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/lfoConfig.cmake
@@ -110,6 +111,6 @@ Name: lfo
 Description: ${PROJECT_DESCRIPTION} (libmodel: models, spectra, ensembles)
 Version: ${PROJECT_VERSION}
 Cflags: -I\${includedir} -std=c++20
-Libs: -L\${libdir} -llfo_model $<TARGET_LINKER_FILE:SUNDIALS::cvode_shared> $<TARGET_LINKER_FILE:SUNDIALS::nvecserial_shared>${_lfo_pc_deps}
+Libs: -L\${libdir} -llfo_model -llfo_base $<TARGET_LINKER_FILE:SUNDIALS::cvode_shared> $<TARGET_LINKER_FILE:SUNDIALS::nvecserial_shared>${_lfo_pc_deps}
 ")
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/lfo.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

@@ -19,5 +19,6 @@ target_include_directories(lfo_model PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(lfo_model PUBLIC cxx_std_20)
 target_link_libraries(lfo_model
+  PUBLIC lfo::base
   PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared GSL::gsl PkgConfig::FFTW3 HDF5::HDF5
           $<BUILD_INTERFACE:lfo_warnings>)

@@ -17,7 +17,6 @@ add_library(lfo_sim
   src/pair_kernel.cpp
   src/predict.cpp
   src/simulation.cpp
-  src/io/files.cpp
   src/io/summary.cpp
   src/io/run_folder.cpp
   src/observe/recorder.cpp
@@ -30,7 +29,7 @@ target_include_directories(lfo_sim
   PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_features(lfo_sim PUBLIC cxx_std_20)
 target_link_libraries(lfo_sim
-  PUBLIC nlohmann_json::nlohmann_json
+  PUBLIC nlohmann_json::nlohmann_json lfo::base
   PRIVATE tomlplusplus::tomlplusplus HDF5::HDF5 $<BUILD_INTERFACE:lfo_warnings> $<BUILD_INTERFACE:lfo_version>)
 # std::sqrt without the errno branch (lfo never reads errno): 2% fewer instructions per collision
 # (callgrind), bit-identical results.

@@ -5,34 +5,25 @@
 #include <cmath>
 #include <sstream>
 
+#include "lfo/base/h5.hpp"
 #include "lfo/model/models.hpp"
 
 namespace lfo::model {
 namespace {
 
-struct File {
-  hid_t id;
-  explicit File(const std::string& path) {
-    H5E_BEGIN_TRY { id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT); }
-    H5E_END_TRY;
-  }
-  ~File() {
-    if (id >= 0) H5Fclose(id);
-  }
-  File(const File&) = delete;
-  File& operator=(const File&) = delete;
-};
+using lfo::base::h5::Handle;
+
+/// An HDF5 open that may fail (the caller turns a failure into its own message).
+Handle probe(hid_t id, herr_t (*close)(hid_t)) { return Handle::probe(id, close); }
 
 std::vector<double> read_doubles(hid_t file, const std::string& name, const std::string& where, std::vector<hsize_t>* dims = nullptr) {
-  hid_t ds;
-  H5E_BEGIN_TRY { ds = H5Dopen2(file, name.c_str(), H5P_DEFAULT); }
-  H5E_END_TRY;
-  if (ds < 0) throw InputError(where + ": malformed run file: no dataset " + name);
-  const hid_t sp = H5Dget_space(ds);
+  const Handle ds = probe(H5Dopen2(file, name.c_str(), H5P_DEFAULT), H5Dclose);
+  if (!ds.valid()) throw InputError(where + ": malformed run file: no dataset " + name);
+  const Handle sp = probe(H5Dget_space(ds), H5Sclose);
+  if (!sp.valid()) throw InputError(where + ": malformed run file: dataset " + name + " has no dataspace");
   const int rank = H5Sget_simple_extent_ndims(sp);
   std::vector<hsize_t> d(static_cast<std::size_t>(std::max(rank, 1)), 1);
   if (rank > 0) H5Sget_simple_extent_dims(sp, d.data(), nullptr);
-  H5Sclose(sp);
   // A damaged dataspace may claim any size: no dataset holds more values than the file has bytes
   // (the datasets are stored unfiltered but for a checksum).
   hsize_t file_bytes = 0;
@@ -40,7 +31,6 @@ std::vector<double> read_doubles(hid_t file, const std::string& name, const std:
   long double total_ld = 1;
   for (hsize_t x : d) total_ld *= static_cast<long double>(x);
   if (total_ld * 8 > static_cast<long double>(file_bytes) + 4096) {
-    H5Dclose(ds);
     throw InputError(where + ": malformed run file: dataset " + name + " claims more values than the file holds (corrupt)");
   }
   hsize_t total = 1;
@@ -48,7 +38,6 @@ std::vector<double> read_doubles(hid_t file, const std::string& name, const std:
   std::vector<double> out(total);
   herr_t st = 0;
   if (total > 0) st = H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data());
-  H5Dclose(ds);
   if (st < 0) throw InputError(where + ": cannot read " + name + " (corrupt: its Fletcher-32 checksum or the file's structure fails)");
   if (dims) *dims = d;
   return out;
@@ -56,28 +45,26 @@ std::vector<double> read_doubles(hid_t file, const std::string& name, const std:
 
 double read_attr(hid_t file, const char* name, const std::string& where) {
   if (H5Aexists(file, name) <= 0) throw InputError(where + ": malformed run file: no attribute " + name);
-  const hid_t a = H5Aopen(file, name, H5P_DEFAULT);
+  const Handle a = probe(H5Aopen(file, name, H5P_DEFAULT), H5Aclose);
   double v = 0;
-  const herr_t st = H5Aread(a, H5T_NATIVE_DOUBLE, &v);
-  H5Aclose(a);
+  const herr_t st = a.valid() ? H5Aread(a, H5T_NATIVE_DOUBLE, &v) : -1;
   if (st < 0) throw InputError(where + ": cannot read attribute " + name);
   return v;
 }
 
 std::string read_string_attr(hid_t file, const char* name) {
   if (H5Aexists(file, name) <= 0) return {};
-  const hid_t a = H5Aopen(file, name, H5P_DEFAULT);
-  const hid_t t = H5Aget_type(a);
+  const Handle a = probe(H5Aopen(file, name, H5P_DEFAULT), H5Aclose);
+  if (!a.valid()) return {};
+  const Handle t = probe(H5Aget_type(a), H5Tclose);
   std::string out;
-  if (H5Tis_variable_str(t) > 0) {
+  if (t.valid() && H5Tis_variable_str(t) > 0) {
     char* s = nullptr;
     if (H5Aread(a, t, &s) >= 0 && s) {
       out = s;
       H5free_memory(s);
     }
   }
-  H5Tclose(t);
-  H5Aclose(a);
   return out;
 }
 
@@ -137,15 +124,16 @@ RunData read_run(const std::filesystem::path& dir) {
   const std::string where = path.string();
   if (!std::filesystem::is_directory(dir)) throw InputError(dir.string() + ": no such run folder");
   if (!std::filesystem::exists(path)) throw InputError(where + ": missing (is the run finished? lfo-sim resume continues it)");
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // no HDF5-DIAG on stderr: every status becomes one message
-  File f(where);
-  if (f.id < 0) throw InputError(where + ": not an HDF5 file");
+  lfo::base::h5::silence_errors();  // no HDF5-DIAG on stderr: every status becomes one message
+  const Handle file = probe(H5Fopen(where.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!file.valid()) throw InputError(where + ": not an HDF5 file");
+  const hid_t fid = file;
   RunData r;
   r.dir = dir;
-  r.config = read_string_attr(f.id, "config");
+  r.config = read_string_attr(fid, "config");
   // The ensemble key and seed as libsim records them; folders written before lfo 0.2 lack them:
   // then the config text without its seed line is the key, and the seed is read from it.
-  r.ensemble_key = read_string_attr(f.id, "ensemble_key");
+  r.ensemble_key = read_string_attr(fid, "ensemble_key");
   const bool keyed = !r.ensemble_key.empty();
   std::istringstream cfg(r.config);
   for (std::string line; std::getline(cfg, line);) {
@@ -159,41 +147,40 @@ RunData read_run(const std::filesystem::path& dir) {
       r.ensemble_key += line + "\n";
     }
   }
-  if (H5Aexists(f.id, "seed") > 0) {
-    const hid_t a = H5Aopen(f.id, "seed", H5P_DEFAULT);
+  if (H5Aexists(fid, "seed") > 0) {
+    const Handle a = probe(H5Aopen(fid, "seed", H5P_DEFAULT), H5Aclose);
     std::uint64_t seed = 0;
-    if (H5Aread(a, H5T_NATIVE_UINT64, &seed) >= 0) r.seed = static_cast<std::int64_t>(seed);
-    H5Aclose(a);
+    if (a.valid() && H5Aread(a, H5T_NATIVE_UINT64, &seed) >= 0) r.seed = static_cast<std::int64_t>(seed);
   }
-  r.n = read_attr(f.id, "n", where);
-  r.lx = read_attr(f.id, "lx", where);
-  r.ly = read_attr(f.id, "ly", where);
-  r.g = read_attr(f.id, "g", where);
-  r.amplitude = read_attr(f.id, "amplitude", where);
-  r.omega = read_attr(f.id, "omega", where);
-  r.period = read_attr(f.id, "period", where);
-  r.strength = read_attr(f.id, "strength", where);
-  r.gamma = read_attr(f.id, "gamma", where);
-  r.sample_interval = read_attr(f.id, "sample_interval", where);
-  const std::vector<double> t = read_doubles(f.id, "/series/time", where);
-  r.z_cm.values = read_doubles(f.id, "/series/z_cm", where);
+  r.n = read_attr(fid, "n", where);
+  r.lx = read_attr(fid, "lx", where);
+  r.ly = read_attr(fid, "ly", where);
+  r.g = read_attr(fid, "g", where);
+  r.amplitude = read_attr(fid, "amplitude", where);
+  r.omega = read_attr(fid, "omega", where);
+  r.period = read_attr(fid, "period", where);
+  r.strength = read_attr(fid, "strength", where);
+  r.gamma = read_attr(fid, "gamma", where);
+  r.sample_interval = read_attr(fid, "sample_interval", where);
+  const std::vector<double> t = read_doubles(fid, "/series/time", where);
+  r.z_cm.values = read_doubles(fid, "/series/z_cm", where);
   r.z_cm.dt = r.sample_interval;
   r.z_cm.t0 = t.empty() ? 0.0 : t.front();
-  r.wall_z = read_doubles(f.id, "/series/wall_z", where);
-  r.n_below = read_doubles(f.id, "/series/n_below", where);
+  r.wall_z = read_doubles(fid, "/series/wall_z", where);
+  r.n_below = read_doubles(fid, "/series/n_below", where);
   std::vector<hsize_t> dims;
-  const std::vector<double> solid = read_doubles(f.id, "/series/n_solid", where, &dims);
-  r.g_free = read_doubles(f.id, "/series/g_free", where);
+  const std::vector<double> solid = read_doubles(fid, "/series/n_solid", where, &dims);
+  r.g_free = read_doubles(fid, "/series/g_free", where);
   const std::size_t K = r.z_cm.values.size(), G = r.g_free.size();
   if (r.wall_z.size() != K || r.n_below.size() != K || solid.size() != K * G)
     throw InputError(where + ": malformed run file: series of different lengths");
   r.n_solid.assign(G, std::vector<double>(K));
   for (std::size_t k = 0; k < K; ++k)
     for (std::size_t g = 0; g < G; ++g) r.n_solid[g][k] = solid[k * G + g];
-  r.centred.centre = read_doubles(f.id, "/profiles/centred/zeta", where);
-  r.centred.value = read_doubles(f.id, "/profiles/centred/number_density", where);
+  r.centred.centre = read_doubles(fid, "/profiles/centred/zeta", where);
+  r.centred.value = read_doubles(fid, "/profiles/centred/number_density", where);
   r.centred.bin = r.centred.centre.size() > 1 ? r.centred.centre[1] - r.centred.centre[0] : 0.0;
-  if (H5Lexists(f.id, "phase", H5P_DEFAULT) > 0) read_phase(f.id, where, r);
+  if (H5Lexists(fid, "phase", H5P_DEFAULT) > 0) read_phase(fid, where, r);
   for (std::size_t k = 0; k < K; ++k)
     if (!std::isfinite(r.z_cm.values[k])) throw InputError(where + ": z_cm[" + std::to_string(k) + "] is NaN or infinite");
   if (!(r.n > 0) || !(r.lx > 0) || !(r.ly > 0)) throw InputError(where + ": n, lx, ly must be > 0");

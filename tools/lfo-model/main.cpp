@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "lfo/base/files.hpp"
 #include "lfo/model/ensemble.hpp"
 #include "lfo/model/fits.hpp"
 #include "lfo/model/models.hpp"
@@ -42,7 +43,7 @@ std::string fmt(double x) {
 
 nlohmann::json num(const std::optional<double>& x) { return x ? num(*x) : nlohmann::json(nullptr); }
 
-/// Writes the ensemble-averaged spectrum (and its log-binned smoothing); atomic (temporary, rename).
+/// Writes the ensemble-averaged spectrum (and its log-binned smoothing) atomically (lfo/base/files.hpp).
 void write_spectrum(const fs::path& path, const Spectrum& s, const Smoothed& sm, double omega) {
   std::ostringstream os;
   os.precision(10);
@@ -51,18 +52,7 @@ void write_spectrum(const fs::path& path, const Spectrum& s, const Smoothed& sm,
   for (std::size_t j = 0; j < s.omega.size(); ++j) os << s.omega[j] << ',' << s.omega[j] / omega << ',' << s.psd[j] << '\n';
   os << "\nomega,omega_over_drive,psd_smoothed\n";
   for (std::size_t j = 0; j < sm.omega.size(); ++j) os << sm.omega[j] << ',' << sm.omega[j] / omega << ',' << sm.psd[j] << '\n';
-  const fs::path tmp = path.parent_path() / ("." + path.filename().string() + ".tmp");
-  {
-    std::ofstream out(tmp);
-    out << os.str();
-    out.close();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw std::runtime_error(tmp.string() + ": cannot write");
-    }
-  }
-  fs::rename(tmp, path);
+  lfo::base::write_file_atomic(path, os.str());
 }
 
 /// One ensemble as JSON: every quantity with its `_error` (null: unknown), then the pieces.

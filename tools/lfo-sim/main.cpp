@@ -151,7 +151,7 @@ void clear_run_folder(const fs::path& dir) {
   for (const char* f : {"config.toml", "run.h5", "summary.json", "profile_lab.csv", "profile_floor.csv",
                         "profile_centred.csv", "checkpoint.bin", "final_state.bin"})
     fs::remove(dir / f);
-  // Temporary files of an earlier writer that died mid-write (".NAME.tmp", files.cpp).
+  // Temporary files of an earlier writer that died mid-write (".NAME.tmp", lfo/base/files.hpp).
   for (const auto& e : fs::directory_iterator(dir)) {
     const std::string n = e.path().filename().string();
     if (e.is_regular_file() && n.size() > 5 && n.front() == '.' && n.ends_with(".tmp")) fs::remove(e.path());

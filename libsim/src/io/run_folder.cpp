@@ -10,6 +10,7 @@
 #include <sstream>
 #include <vector>
 
+#include "lfo/base/h5.hpp"
 #include "lfo/sim/config.hpp"
 #include "lfo/sim/io/blob.hpp"
 #include "lfo/sim/io/files.hpp"
@@ -21,27 +22,9 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr char kMagic[8] = {'L', 'F', 'O', 'C', 'K', 'P', 'T', '\0'};
 
-// ---------------------------------------------------------------------------------------------
-// HDF5 (C API) with RAII handles; every call checked.
-// ---------------------------------------------------------------------------------------------
-class H5 {
- public:
-  H5(hid_t id, herr_t (*close)(hid_t), const char* what) : id_(id), close_(close) {
-    if (id_ < 0) throw std::runtime_error(std::string("HDF5: cannot ") + what);
-  }
-  H5(const H5&) = delete;
-  H5& operator=(const H5&) = delete;
-  ~H5() { close_(id_); }
-  operator hid_t() const { return id_; }
-
- private:
-  hid_t id_;
-  herr_t (*close_)(hid_t);
-};
-
-void check(herr_t st, const char* what) {
-  if (st < 0) throw std::runtime_error(std::string("HDF5: cannot ") + what);
-}
+// HDF5 (C API) with RAII handles; every call checked (lfo/base/h5.hpp).
+using H5 = lfo::base::h5::Handle;
+using lfo::base::h5::check;
 
 void attr_string(hid_t obj, const char* name, const std::string& value) {
   // Variable-length UTF-8: h5py reads it as str.
@@ -232,7 +215,7 @@ std::string write_hdf5(const std::filesystem::path& dest, const Simulation& sim,
   // one HDF5 user at a time.
   static std::mutex hdf5;
   const std::lock_guard<std::mutex> one(hdf5);
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // no HDF5-DIAG on stderr: every status is checked here
+  lfo::base::h5::silence_errors();  // no HDF5-DIAG on stderr: every status is checked here
   const Params& p = sim.params();
   const double samples = static_cast<double>(std::max<std::int64_t>(1, rec.samples()));
   const double area = p.box.lx * p.box.ly;

@@ -1,13 +1,12 @@
-// Files are written atomically: to a temporary name in the same folder, flushed, then renamed,
-// so nothing half-written ever stands under its final name.
+// Files are written atomically (lfo/base/files.hpp, shared with libmodel's tools): to a temporary
+// name in the same folder, flushed, then renamed, so nothing half-written ever stands under its
+// final name.
 #pragma once
 
-#include <filesystem>
-#include <string_view>
+#include "lfo/base/files.hpp"
 
 namespace lfo::sim::io {
 
-/// Writes `content` to `path` atomically; throws std::runtime_error naming the path on failure.
-void write_file_atomic(const std::filesystem::path& path, std::string_view content);
+using lfo::base::write_file_atomic;
 
 }  // namespace lfo::sim::io

@@ -1,4 +1,4 @@
-#include "lfo/sim/io/files.hpp"
+#include "lfo/base/files.hpp"
 
 #include <cerrno>
 #include <cstdio>
@@ -7,12 +7,16 @@
 #include <string>
 #include <unistd.h>
 
-namespace lfo::sim::io {
+namespace lfo::base {
 
-void write_file_atomic(const std::filesystem::path& path, std::string_view content) {
+std::filesystem::path temporary_path(const std::filesystem::path& path) {
   std::string name(1, '.');  // built piecewise: GCC 12 warns falsely (-Wrestrict) on "." + string
   name.append(path.filename().string()).append(".tmp");
-  const std::filesystem::path tmp = path.parent_path() / name;
+  return path.parent_path() / name;
+}
+
+void write_file_atomic(const std::filesystem::path& path, std::string_view content) {
+  const std::filesystem::path tmp = temporary_path(path);
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (!f) throw std::runtime_error(path.string() + ": cannot write (" + tmp.string() + ": " + std::strerror(errno) + ")");
   const bool ok = std::fwrite(content.data(), 1, content.size(), f) == content.size() && std::fflush(f) == 0 &&
@@ -27,9 +31,9 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view conte
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) {
-    std::filesystem::remove(tmp);
+    std::filesystem::remove(tmp, ec);
     throw std::runtime_error(path.string() + ": cannot rename into place: " + ec.message());
   }
 }
 
-}  // namespace lfo::sim::io
+}  // namespace lfo::base
