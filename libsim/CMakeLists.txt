@@ -7,6 +7,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_
 
 add_library(lfo_sim
   src/config.cpp
+  src/config_schema.cpp
   src/drive.cpp
   src/engine/cell_grid.cpp
   src/engine/diagnostics.cpp

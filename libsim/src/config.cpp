@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "default_config.hpp"  // generated: kDefaultConfigText
+#include "lfo/sim/config_schema.hpp"
 
 namespace lfo::sim {
 namespace {
@@ -21,25 +22,15 @@ namespace {
 // ---------------------------------------------------------------------------------------------
 // The schema: every section and key (docs/config.md documents each one).
 // ---------------------------------------------------------------------------------------------
-constexpr std::string_view kKeys[] = {
-    "box.lx", "box.ly", "box.lz", "box.x", "box.y", "box.z",
-    "particles.n", "particles.filling", "particles.rough", "particles.inertia_factor",
-    "drive.shape", "drive.amplitude", "drive.omega", "drive.strength", "drive.gamma",
-    "collision.normal_restitution", "collision.tangential_restitution", "collision.friction",
-    "collision.tc", "collision.tc_tangential",
-    "wall_collision.normal_restitution", "wall_collision.tangential_restitution",
-    "wall_collision.friction", "wall_collision.tc", "wall_collision.tc_tangential",
-    "gravity.g",
-    "init.kind", "init.spacing", "init.perturbation", "init.temperature",
-    "init.rotational_temperature", "init.z0", "init.seed", "init.continue_from",
-    "run.periods", "run.transient_periods", "run.duration", "run.transient",
-    "run.sample_interval", "run.checkpoint_interval",
-    "output.profile_bin", "output.snapshot_interval", "output.fields", "output.field_bin", "output.field_window",
-    "output.g_free", "output.phase", "output.phase_window",
-    "engine.resting_guard", "engine.cell_size", "engine.neighbours", "engine.neighbour_shell",
-    "engine.check_invariants"};
-
-std::span<const std::string_view> keys() { return kKeys; }
+// Every section and key: config_schema.hpp's table (docs/config.md documents each one).
+std::span<const std::string_view> keys() {
+  static const std::vector<std::string_view> names = [] {
+    std::vector<std::string_view> v;
+    for (const KeySpec& k : config_schema()) v.push_back(k.key);
+    return v;
+  }();
+  return names;
+}
 
 /// Groups of keys of which at most one may be given; an override of one member replaces the others.
 constexpr std::array<std::array<std::string_view, 3>, 4> kExclusive = {{
@@ -148,6 +139,38 @@ class Reader {
     if (n.is_array()) return "an array";
     if (n.is_table()) return "a table";
     return "a date/time";
+  }
+
+  /// The schema's row of a key the parser reads (an unknown one is a bug of the parser).
+  static const KeySpec& spec(std::string_view full) {
+    const KeySpec* s = find_key(full);
+    if (!s) throw std::logic_error("config parser reads '" + std::string(full) + "', which the schema lacks");
+    return *s;
+  }
+  /// A number in the schema's range, with the schema's default (or `def` where the default is
+  /// derived or another key's).
+  double number(std::string_view full) const { return number(full, spec(full).fallback); }
+  double number(std::string_view full, double def) const {
+    const KeySpec& k = spec(full);
+    return number(full, def, k.lo, k.hi, k.lo_open, k.hi_open);
+  }
+  /// A number the config must give; `what` says what it is in the error line.
+  double required(std::string_view full, std::string_view what) const {
+    const KeySpec& k = spec(full);
+    return number(full, 0.0, k.lo, k.hi, k.lo_open, k.hi_open, true, what);
+  }
+  std::int64_t integer(std::string_view full) const {
+    const KeySpec& k = spec(full);
+    const auto bound = [](double x) {
+      return x >= 9.2e18 ? std::numeric_limits<std::int64_t>::max() : x <= -9.2e18 ? std::numeric_limits<std::int64_t>::min()
+                                                                                   : static_cast<std::int64_t>(x);
+    };
+    return integer(full, std::isnan(k.fallback) ? 0 : static_cast<std::int64_t>(k.fallback), bound(k.lo), bound(k.hi));
+  }
+  bool boolean(std::string_view full) const { return boolean(full, spec(full).fallback != 0.0); }
+  std::vector<double> numbers(std::string_view full, std::vector<double> def, std::size_t min_len, std::size_t max_len) const {
+    const KeySpec& k = spec(full);
+    return numbers(full, std::move(def), k.lo, k.hi, k.lo_open, min_len, max_len);
   }
 
   /// A real number in [lo, hi] (open ends where lo_open / hi_open).
@@ -261,10 +284,10 @@ constexpr std::array<std::pair<std::string_view, NeighbourSearch>, 2> kNeighbour
 
 CollisionParams read_collision(const Reader& r, const std::string& sec, const CollisionParams& def) {
   CollisionParams c;
-  c.e_n = r.number(sec + ".normal_restitution", def.e_n, 0.0, 1.0);
-  c.beta0 = r.number(sec + ".tangential_restitution", def.beta0, -1.0, 1.0);
-  c.mu = r.number(sec + ".friction", def.mu, 0.0, kInf);
-  c.t_c = r.number(sec + ".tc", def.t_c, 0.0, kInf, false, true);
+  c.e_n = r.number(sec + ".normal_restitution", def.e_n);
+  c.beta0 = r.number(sec + ".tangential_restitution", def.beta0);
+  c.mu = r.number(sec + ".friction", def.mu);
+  c.t_c = r.number(sec + ".tc", def.t_c);
   c.tc_tangential = r.choice(sec + ".tc_tangential", def.tc_tangential, kTcTan);
   return c;
 }
@@ -382,24 +405,24 @@ Params parse_config(std::string_view toml_text, std::span<const std::string> ove
   p.box.x = r.choice("box.x", SideBoundary::wall, kSide);
   p.box.y = r.choice("box.y", SideBoundary::wall, kSide);
   p.box.z = r.choice("box.z", ZBoundary::open, kZ);
-  p.box.lx = r.number("box.lx", 0.0, 1.0, kInf, false, true, true, "box width in diameters, ≥ 1");
-  p.box.ly = r.number("box.ly", 0.0, 1.0, kInf, false, true, true, "box depth in diameters, ≥ 1");
+  p.box.lx = r.required("box.lx", "box width in diameters, ≥ 1");
+  p.box.ly = r.required("box.ly", "box depth in diameters, ≥ 1");
   if (p.box.z == ZBoundary::periodic)
-    p.box.lz = r.number("box.lz", 0.0, 3.0, kInf, false, true, true, "periodic box height in diameters, ≥ 3");
+    p.box.lz = r.required("box.lz", "periodic box height in diameters, ≥ 3");
   else if (r.has("box.lz"))
     r.fail("box.lz is only allowed with box.z = \"periodic\" (the open box is infinitely tall)");
 
   // [particles]
   if (r.has("particles.n")) {
-    p.particles.n = r.integer("particles.n", 0, 1, std::int64_t{1} << 40);
+    p.particles.n = r.integer("particles.n");
   } else if (r.has("particles.filling")) {
-    p.particles.filling = r.number("particles.filling", 0.0, 0.0, kInf, true);
+    p.particles.filling = r.number("particles.filling");
     p.particles.n_from_filling = true;
   } else {
     r.fail("missing required key 'particles.n' or 'particles.filling' (number of particles, or N/(lx ly))");
   }
-  p.particles.rough = r.boolean("particles.rough", true);
-  p.particles.inertia_factor = r.number("particles.inertia_factor", 0.4, 0.0, 2.0 / 3.0, true, false);
+  p.particles.rough = r.boolean("particles.rough");
+  p.particles.inertia_factor = r.number("particles.inertia_factor");
 
   // [drive]
   p.drive.shape = r.choice("drive.shape", DriveShape::biparabolic, kShape);
@@ -407,36 +430,41 @@ Params parse_config(std::string_view toml_text, std::span<const std::string> ove
     for (auto k : {"drive.amplitude", "drive.omega", "drive.strength", "drive.gamma"})
       if (r.has(k)) r.fail(std::string(k) + " is not allowed with drive.shape = \"none\"");
   } else {
-    p.drive.amplitude = r.number("drive.amplitude", 0.0, 0.0, kInf, true, true, true, "drive amplitude A in diameters, > 0");
+    p.drive.amplitude = r.required("drive.amplitude", "drive amplitude A in diameters, > 0");
     if (r.has("drive.omega")) {
       p.drive.frequency_key = FrequencyKey::omega;
-      p.drive.frequency_value = r.number("drive.omega", 0.0, 0.0, kInf, true, true);
+      p.drive.frequency_value = r.number("drive.omega");
     } else if (r.has("drive.strength")) {
       p.drive.frequency_key = FrequencyKey::strength;
-      p.drive.frequency_value = r.number("drive.strength", 0.0, 0.0, kInf, true, true);
+      p.drive.frequency_value = r.number("drive.strength");
     } else if (r.has("drive.gamma")) {
       p.drive.frequency_key = FrequencyKey::gamma;
-      p.drive.frequency_value = r.number("drive.gamma", 0.0, 0.0, kInf, true, true);
+      p.drive.frequency_value = r.number("drive.gamma");
     } else {
       r.fail("missing required key: one of drive.omega, drive.strength (S = A²ω²/gd) or drive.gamma (Γ = Aω²/g)");
     }
   }
 
   // [collision], [wall_collision] (defaults: the paper's values, physics.md §1.3)
-  p.collision = read_collision(r, "collision", CollisionParams{});
+  CollisionParams paper;  // the schema's defaults: the paper's values (physics.md §1.3)
+  paper.e_n = Reader::spec("collision.normal_restitution").fallback;
+  paper.beta0 = Reader::spec("collision.tangential_restitution").fallback;
+  paper.mu = Reader::spec("collision.friction").fallback;
+  paper.t_c = Reader::spec("collision.tc").fallback;
+  p.collision = read_collision(r, "collision", paper);
   p.wall_collision = read_collision(r, "wall_collision", p.collision);
 
   // [gravity]
-  p.gravity.g = r.number("gravity.g", 1.0, 0.0, kInf, false, true);
+  p.gravity.g = r.number("gravity.g");
 
   // [init]
   p.init.kind = r.choice("init.kind", InitKind::lattice, kInit);
-  p.init.spacing = r.number("init.spacing", 1.25, 1.0, kInf, false, true);
-  p.init.perturbation = r.number("init.perturbation", 0.1, 0.0, kInf, false, true);
-  p.init.temperature = r.number("init.temperature", 1.0, 0.0, kInf, false, true);
-  p.init.rotational_temperature = r.number("init.rotational_temperature", 0.0, 0.0, kInf, false, true);
-  if (r.has("init.z0")) p.init.z0 = r.number("init.z0", 0.0, -kInf, kInf, true, true);
-  p.init.seed = static_cast<std::uint64_t>(r.integer("init.seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
+  p.init.spacing = r.number("init.spacing");
+  p.init.perturbation = r.number("init.perturbation");
+  p.init.temperature = r.number("init.temperature");
+  p.init.rotational_temperature = r.number("init.rotational_temperature");
+  if (r.has("init.z0")) p.init.z0 = r.number("init.z0");
+  p.init.seed = static_cast<std::uint64_t>(r.integer("init.seed"));
   p.init.continue_from = r.text("init.continue_from", "");
   if (p.init.kind == InitKind::continue_run && p.init.continue_from.empty())
     r.fail("init.kind = \"continue\" needs init.continue_from = \"RUN_DIR\" (a finished run folder, whose final state it starts from)");
@@ -458,37 +486,36 @@ Params parse_config(std::string_view toml_text, std::span<const std::string> ove
   }
   p.run.unit = by_periods ? RunUnit::periods : RunUnit::time;
   if (p.run.unit == RunUnit::periods) {
-    p.run.duration = r.number("run.periods", 0.0, 0.0, kInf, true, true, true, "measured drive periods after the transient, > 0");
-    p.run.transient = r.number("run.transient_periods", 0.0, 0.0, kInf, false, true);
+    p.run.duration = r.required("run.periods", "measured drive periods after the transient, > 0");
+    p.run.transient = r.number("run.transient_periods");
   } else {
-    p.run.duration = r.number("run.duration", 0.0, 0.0, kInf, true, true, true,
-                              "run.periods (drive periods) or run.duration (t_g), > 0");
-    p.run.transient = r.number("run.transient", 0.0, 0.0, kInf, false, true);
+    p.run.duration = r.required("run.duration", "run.periods (drive periods) or run.duration (t_g), > 0");
+    p.run.transient = r.number("run.transient");
   }
   const double def_sample = p.drive.shape == DriveShape::none ? 0.1 : 0.05;
-  p.run.sample_interval = r.number("run.sample_interval", def_sample, 0.0, kInf, true, true);
+  p.run.sample_interval = r.number("run.sample_interval", def_sample);
   // A run is never lost for more than 100 periods (or 100 t_g) of work by default (issue #12.5).
-  p.run.checkpoint_interval = r.number("run.checkpoint_interval", 100.0, 0.0, kInf, false, true);
+  p.run.checkpoint_interval = r.number("run.checkpoint_interval");
 
   // [output]
   // Bins far below a diameter resolve nothing and their number grows without bound with the
   // column's height (1e-308 would exhaust memory): at least 1e-3 d.
-  p.output.profile_bin = r.number("output.profile_bin", 0.25, 1e-3, 1e3);
-  p.output.snapshot_interval = r.number("output.snapshot_interval", 0.0, 0.0, kInf, false, true);
-  p.output.fields = r.boolean("output.fields", true);
-  p.output.field_bin = r.number("output.field_bin", 1.0, 1e-2, 1e3);
-  p.output.field_window = r.number("output.field_window", 0.0, 0.0, kInf, false, true);
-  p.output.g_free = r.numbers("output.g_free", {1.0, 0.75, 1.5}, 0.0, kInf, true, 1, 8);
-  p.output.phase = r.boolean("output.phase", true);
+  p.output.profile_bin = r.number("output.profile_bin");
+  p.output.snapshot_interval = r.number("output.snapshot_interval");
+  p.output.fields = r.boolean("output.fields");
+  p.output.field_bin = r.number("output.field_bin");
+  p.output.field_window = r.number("output.field_window");
+  p.output.g_free = r.numbers("output.g_free", {1.0, 0.75, 1.5}, 1, 8);
+  p.output.phase = r.boolean("output.phase");
   // Default 100 (T or t_g), or longer where a run has samples further apart or more than 65536
   // such windows; a value given is checked in resolve().
-  p.output.phase_window = r.number("output.phase_window", std::max({100.0, p.run.sample_interval, p.run.duration / 65536.0}), 0.0, kInf, true, true);
+  p.output.phase_window = r.number("output.phase_window", std::max({100.0, p.run.sample_interval, p.run.duration / 65536.0}));
 
   // [engine]
-  p.engine.resting_guard = r.boolean("engine.resting_guard", true);
-  p.engine.cell_size = r.number("engine.cell_size", 1.0, 1.0, kInf, false, true);
+  p.engine.resting_guard = r.boolean("engine.resting_guard");
+  p.engine.cell_size = r.number("engine.cell_size");
   p.engine.neighbours = r.choice("engine.neighbours", NeighbourSearch::lists, kNeighbours);
-  p.engine.neighbour_shell = r.number("engine.neighbour_shell", 0.6, 0.0, 2.0, true, false);
+  p.engine.neighbour_shell = r.number("engine.neighbour_shell");
   p.engine.check_invariants = r.boolean("engine.check_invariants", EngineParams{}.check_invariants);
 
   try {

@@ -11,6 +11,7 @@
 
 #include "fixtures.hpp"
 #include "lfo/sim/config.hpp"
+#include "lfo/sim/config_schema.hpp"
 
 using namespace lfo::sim;
 
@@ -350,19 +351,102 @@ TEST(ConfigErrors, MissingFileNamesThePath) {
   }
 }
 
-TEST(ConfigSchema, EveryKeyIsDocumented) {
-  // docs/config.md documents every key of the schema (its table rows start with `section.key`).
+namespace {
+std::string read_doc() {
   std::FILE* f = std::fopen(LFO_SOURCE_DIR "/docs/config.md", "r");
-  ASSERT_NE(f, nullptr);
+  if (!f) return {};
   std::string doc;
   char buf[4096];
   for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) doc.append(buf, n);
   std::fclose(f);
-  for (auto key : config_keys()) {
-    std::string needle(1, '`');  // (built piecewise: GCC 12 warns falsely on "`" + string)
-    needle.append(key).push_back('`');
-    EXPECT_TRUE(contains(doc, needle)) << key;
+  return doc;
+}
+
+/// The cells of docs/config.md's table row of `key` ("| `key` | unit | default | allowed | meaning |").
+std::vector<std::string> doc_row(const std::string& doc, std::string_view key) {
+  std::string needle("| `");
+  needle.append(key).append("` |");
+  const auto at = doc.find(needle);
+  if (at == std::string::npos) return {};
+  const std::string line = doc.substr(at + needle.size(), doc.find('\n', at) - at - needle.size());
+  std::vector<std::string> cells;
+  std::size_t from = 0;
+  for (std::size_t bar; (bar = line.find(" | ", from)) != std::string::npos; from = bar + 3) cells.push_back(line.substr(from, bar - from));
+  cells.push_back(line.substr(from));
+  for (auto& c : cells) {
+    c.erase(0, c.find_first_not_of(' '));
+    c.erase(c.find_last_not_of(" |") + 1);
   }
+  return cells;
+}
+}  // namespace
+
+TEST(ConfigSchema, DocsListEveryKeyWithTheSchemasUnitDefaultAndRange) {
+  // One schema (config_schema.hpp) drives the parser; docs/config.md must say what it says: each
+  // key's row has the schema's unit, and its default and allowed cells contain the schema's text.
+  const std::string doc = read_doc();
+  ASSERT_FALSE(doc.empty());
+  std::size_t rows = 0;
+  for (const KeySpec& k : config_schema()) {
+    const auto cells = doc_row(doc, k.key);
+    ASSERT_GE(cells.size(), 3u) << k.key << ": no row in docs/config.md";
+    EXPECT_EQ(cells[0], k.unit) << k.key;
+    EXPECT_TRUE(contains(cells[1], std::string(k.default_text))) << k.key << ": default '" << k.default_text << "' vs '" << cells[1] << "'";
+    EXPECT_TRUE(contains(cells[2], std::string(k.allowed))) << k.key << ": allowed '" << k.allowed << "' vs '" << cells[2] << "'";
+    ++rows;
+  }
+  // And nothing else: every key row of the docs is in the schema.
+  std::size_t doc_rows = 0;
+  for (std::size_t at = 0; (at = doc.find("\n| `", at)) != std::string::npos; ++at) {
+    const auto end = doc.find('`', at + 4);
+    const std::string key = doc.substr(at + 4, end - at - 4);
+    if (key.find('.') == std::string::npos) continue;
+    EXPECT_NE(find_key(key), nullptr) << key << " is documented but not in the schema";
+    ++doc_rows;
+  }
+  EXPECT_EQ(doc_rows, rows);
+  EXPECT_EQ(config_keys().size(), config_schema().size());
+}
+
+TEST(ConfigSchema, TheParserUsesTheSchemasDefaults) {
+  // A key left out of a config gets the schema's plain default (as the resolved config writes it).
+  const nlohmann::json j = to_json(parse(kMinimal));
+  std::size_t checked = 0;
+  for (const KeySpec& k : config_schema()) {
+    if (std::isnan(k.fallback) || k.key.rfind("run.", 0) == 0) continue;  // run lengths: the column sets them
+    const std::string sec(k.key.substr(0, k.key.find('.'))), name(k.key.substr(k.key.find('.') + 1));
+    if (!j.contains(sec) || !j[sec].contains(name)) continue;  // written only in its mode (e.g. n or filling)
+    const nlohmann::json& v = j[sec][name];
+    const double got = v.is_boolean() ? (v.get<bool>() ? 1.0 : 0.0) : v.get<double>();
+    EXPECT_EQ(got, k.fallback) << k.key;
+    ++checked;
+  }
+  EXPECT_GE(checked, 20u);  // most keys have a plain default
+}
+
+TEST(ConfigSchema, ValuesJustOutsideEachRangeAreRefusedNamingTheKey) {
+  // Every number key's schema range is enforced: the closest value outside it (the bound itself
+  // at an open end, one part in 10⁹ beyond a closed one) exits with a ConfigError naming the key.
+  std::size_t tried = 0;
+  for (const KeySpec& k : config_schema()) {
+    if (k.type != KeyType::number) continue;
+    std::vector<double> outside;
+    if (std::isfinite(k.lo)) outside.push_back(k.lo_open ? k.lo : k.lo - std::max(1e-9, std::fabs(k.lo) * 1e-9));
+    if (std::isfinite(k.hi)) outside.push_back(k.hi_open ? k.hi : k.hi + std::max(1e-9, std::fabs(k.hi) * 1e-9));
+    const bool periodic = k.key == "box.lz";
+    for (double x : outside) {
+      std::vector<std::string> sets{std::string(k.key) + "=" + format_number(x)};
+      if (periodic) sets.insert(sets.begin(), {"box.z=periodic", "gravity.g=0", "drive.shape=none", "run.duration=1"});
+      try {
+        parse(kMinimal, sets);
+        ADD_FAILURE() << k.key << " = " << x << " was accepted";
+      } catch (const ConfigError& e) {
+        EXPECT_TRUE(contains(e.what(), std::string(k.key))) << k.key << ": " << e.what();
+      }
+      ++tried;
+    }
+  }
+  EXPECT_GE(tried, 30u);
 }
 
 TEST(ConfigFuzz, RandomMutationsAreParsedOrRefusedWithAConfigError) {

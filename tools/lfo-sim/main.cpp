@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "lfo/sim/config.hpp"
+#include "lfo/sim/config_schema.hpp"
 #include "lfo/sim/io/files.hpp"
 #include "lfo/sim/lattice.hpp"
 #include "lfo/sim/io/run_folder.hpp"
@@ -83,6 +84,32 @@ void print_derived(const Params& p) {
   std::cout << "#   run: transient " << fmt(d.transient) << " t_g, window " << fmt(d.duration) << " t_g (end at "
             << fmt(d.t_end) << " t_g), " << d.samples << " samples every " << fmt(d.sample_interval) << " t_g\n";
   std::cout << "#   memory: about " << fmt(d.memory_bytes / (1 << 20)) << " MiB (engine and recorded series)\n";
+}
+
+/// The config schema (lfo/sim/config_schema.hpp): every key with its type, unit, default and
+/// allowed values, as a table or JSON (for scripts that build configs).
+int cmd_keys(bool json) {
+  using lfo::sim::KeySpec;
+  if (json) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const KeySpec& k : lfo::sim::config_schema()) {
+      nlohmann::json row{{"key", k.key}, {"type", lfo::sim::to_string(k.type)}, {"unit", k.unit}, {"default", k.default_text},
+                         {"allowed", k.allowed}, {"meaning", k.meaning}};
+      if (k.type == lfo::sim::KeyType::number || k.type == lfo::sim::KeyType::integer || k.type == lfo::sim::KeyType::numbers) {
+        row["min"] = std::isfinite(k.lo) ? nlohmann::json(k.lo) : nlohmann::json(nullptr);
+        row["max"] = std::isfinite(k.hi) ? nlohmann::json(k.hi) : nlohmann::json(nullptr);
+        row["min_exclusive"] = k.lo_open;
+        row["max_exclusive"] = k.hi_open && std::isfinite(k.hi);
+      }
+      out.push_back(row);
+    }
+    std::cout << out.dump(2) << "\n";
+    return kExitOk;
+  }
+  for (const KeySpec& k : lfo::sim::config_schema())
+    std::cout << k.key << "  [" << lfo::sim::to_string(k.type) << (k.unit == "—" ? "" : ", " + std::string(k.unit)) << "]  default: "
+              << k.default_text << "  allowed: " << k.allowed << "\n    " << k.meaning << "\n";
+  return kExitOk;
 }
 
 int cmd_check(const std::string& config, const std::vector<std::string>& sets, bool json) {
@@ -725,6 +752,10 @@ int main(int argc, char** argv) {
   check->add_option("--set", sets, "Override a key: --set section.key=value (repeatable)")->take_all()->allow_extra_args(false);
   check->add_flag("--json", json, "Print JSON instead of TOML");
 
+  bool keys_json = false;
+  auto* keys = app.add_subcommand("keys", "List every config key with its type, unit, default and allowed values (docs/config.md)");
+  keys->add_flag("--json", keys_json, "Print JSON (key, type, unit, default, allowed, meaning, min, max)");
+
   RunOptions ro;
   auto* run = app.add_subcommand("run", "Run a simulation into a run folder (docs/file-formats.md)");
   run->add_option("config", ro.config, "TOML config file (default: the built-in column)");
@@ -765,6 +796,7 @@ int main(int argc, char** argv) {
 
   try {
     if (check->parsed()) return cmd_check(config, sets, json);
+    if (keys->parsed()) return cmd_keys(keys_json);
     if (run->parsed()) return cmd_run(ro);
     if (resume->parsed()) return cmd_resume(resume_dir, rjobs, rquiet, rjson);
     if (sweep->parsed()) return cmd_sweep(so);

@@ -1,0 +1,39 @@
+// The config schema: one table of every key — its type, unit, default, allowed range and one-line
+// meaning. The parser takes each key's range and plain default from it (config.cpp), the
+// unknown-key errors and `--set` check against it, `lfo-sim keys` prints it, and a test checks
+// that docs/config.md lists every key with this unit, default and range. The names are a public
+// contract: added to, never renamed.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <span>
+#include <string_view>
+
+namespace lfo::sim {
+
+enum class KeyType : std::uint8_t { number, integer, boolean, text, choice, numbers };
+std::string_view to_string(KeyType t);
+
+struct KeySpec {
+  std::string_view key;      ///< "section.key"
+  KeyType type = KeyType::number;
+  std::string_view unit;     ///< "d", "t_g", "T or t_g", … ("—" for none)
+  /// The default as docs/config.md states it ("required", "0.95", "`collision`'s", …).
+  std::string_view default_text;
+  /// The allowed values as docs/config.md states them (for numbers also lo/hi below, which the
+  /// parser enforces; cross-key limits, e.g. a periodic side's 3 cells, are in resolve()).
+  std::string_view allowed;
+  std::string_view meaning;  ///< one line
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+  bool lo_open = false, hi_open = true;  ///< open ends; hi_open with hi = inf: finite
+  double fallback = std::numeric_limits<double>::quiet_NaN();  ///< the plain default (NaN: none, or derived)
+};
+
+/// Every key, in documentation order.
+std::span<const KeySpec> config_schema();
+/// The spec of `key`; nullptr for an unknown key.
+const KeySpec* find_key(std::string_view key);
+
+}  // namespace lfo::sim
