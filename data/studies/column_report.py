@@ -31,6 +31,21 @@ def fit(lfo_model, sweep, fmt):
     return out.stdout, out.stderr.strip()
 
 
+def read_spectrum_csv(path):
+    """lfo-model's spectrum.csv: (raw, smoothed) lists of (omega, psd)."""
+    raw, smooth, part = [], [], 0
+    for line in open(path):
+        line = line.strip()
+        if not line:
+            part = 1
+            continue
+        if line.startswith("#") or line.startswith("omega"):
+            continue
+        w, _, p = map(float, line.split(","))
+        (raw if part == 0 else smooth).append((w, p))
+    return raw, smooth
+
+
 def num(x, digits=3):
     if x is None or (isinstance(x, float) and not math.isfinite(x)):
         return "–"
@@ -112,6 +127,22 @@ def report(name, d, note, costs):
             err = math.hypot(e04.get("omega0_fit_error") or 0, e1.get("omega0_fit_error") or 0)
             L.append(f"* S = {S}: ω₀(A = 0.4)/ω₀(A = 1) = {e04['omega0_fit'] / e1['omega0_fit']:.3f} "
                      f"(difference {e04['omega0_fit'] - e1['omega0_fit']:+.4f} ± {err:.4f} rad/t_g)")
+    # Claim 2a: the drive lines against the broad peak, in decades: the raw periodogram's highest
+    # bin within 3 DFT bins of ω and 2ω against the log-binned spectrum at the fitted ω₀. A line's
+    # height grows with the record (its power sits in one bin), the broad peak's does not: the
+    # numbers hold for these records' length.
+    for e in es:
+        if e.get("omega0_fit") is None or not e.get("spectrum_file") or not os.path.exists(e["spectrum_file"]):
+            continue
+        raw, smooth = read_spectrum_csv(e["spectrum_file"])
+        dw = raw[1][0] - raw[0][0]
+        peak = min(smooth, key=lambda r: abs(r[0] - e["omega0_fit"]))[1]
+        lines = []
+        for m in (1, 2):
+            near = [p for w, p in raw if abs(w - m * e["omega_f"]) < 3 * dw]
+            lines.append(f"{math.log10(max(near) / peak):+.2f}" if near else "–")
+        L.append(f"* A = {e['A']:g}, l_x = {e['lx']:g}, S = {round(e['S'])}: drive line at ω / broad peak = 10^{lines[0]}, "
+                 f"at 2ω = 10^{lines[1]}")
     for key, label in (("ratio_continuum_fit", "continuum/fit"), ("ratio_thermodynamic_fit", "thermodynamic/fit"),
                        ("ratio_cushion_fit", "cushion/fit"), ("m_g_over_m_s", "m_g/m_s")):
         for sel, what in ((lambda e: e["A"] <= 1 and e["S"] >= 143.9, "A ≤ 1, S ≥ 144"), (lambda e: True, "every resolved point")):
