@@ -12,6 +12,7 @@
 #include <numbers>
 #include <string>
 
+#include "lfo/base/h5.hpp"
 #include "lfo/sim/config.hpp"
 #include "lfo/sim/io/blob.hpp"
 #include "lfo/sim/io/run_folder.hpp"
@@ -52,47 +53,91 @@ ParticleStates states(const std::vector<Vec3>& r, const std::vector<Vec3>& v = {
 
 }  // namespace
 
+namespace {
+/// A 1-D dataset of a written run.h5.
+std::vector<double> read_h5(const fs::path& file, const char* name) {
+  using lfo::base::h5::Handle;
+  const Handle f(H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose, "open run.h5");
+  const Handle ds(H5Dopen2(f, name, H5P_DEFAULT), H5Dclose, name);
+  const Handle sp(H5Dget_space(ds), H5Sclose, "dataspace");
+  std::vector<double> out(static_cast<std::size_t>(H5Sget_simple_extent_npoints(sp)));
+  lfo::base::h5::check(H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), name);
+  return out;
+}
+
+/// Samples `sim` k times into a recorder and writes the run folder `name` (the code users read).
+fs::path write_sampled(const char* name, const Params& p, const Simulation& sim, int k) {
+  observe::Recorder rec(p);
+  for (int i = 0; i < k; ++i) rec.sample(sim);
+  const fs::path dir = fs::path(LFO_BINARY_DIR) / "tests" / name;
+  fs::create_directories(dir);
+  io::write_outputs(dir, sim, rec, 1.0, to_toml(p));
+  return dir / "run.h5";
+}
+}  // namespace
+
 TEST(Observers, LatticeAtRestGivesExactPackingFraction) {
   // Four spheres at rest with centres at z = 5 (one layer): in the bins [4.5, 4.75) and
   // [5.25, 5.5) each sphere has π∫(a² − u²)du over u ∈ [0.25, 0.5] = π(5/192) of its volume,
-  // in [4.75, 5) and [5, 5.25) π(11/192); φ = 4 V/(lx ly h).
+  // in [4.75, 5) and [5, 5.25) π(11/192); φ = 4 V/(lx ly h). Read back from run.h5's
+  // /profiles/lab, as users read it (the writer's normalisation, not a copy of it).
   const Params p = parse_config(kStill);
   Simulation sim(p, states({{1, 1, 5}, {3, 1, 5}, {1, 3, 5}, {3, 3, 5}}));
-  observe::Recorder rec(p);
-  for (int k = 0; k < 3; ++k) rec.sample(sim);
-  const auto& bins = rec.lab().bins();
+  const fs::path h5 = write_sampled("observe_phi", p, sim, 3);
+  const std::vector<double> lo = read_h5(h5, "/profiles/lab/z_lower"), phi = read_h5(h5, "/profiles/lab/packing_fraction");
+  const std::vector<double> vz = read_h5(h5, "/profiles/lab/velocity_z"), T = read_h5(h5, "/profiles/lab/temperature");
+  ASSERT_EQ(lo.size(), phi.size());
+  const double pi = std::numbers::pi;
   double total = 0;
-  for (std::size_t k = 0; k < bins.size(); ++k) {
-    const double lo = rec.lab().edge(k), phi = bins[k].volume / (3 * 16 * 0.25);
-    total += bins[k].volume / 3;
-    const double pi = std::numbers::pi;
-    if (std::fabs(lo - 4.5) < 1e-12 || std::fabs(lo - 5.25) < 1e-12) {
-      EXPECT_NEAR(phi, 4 * pi * 5 / 192 / 4, 1e-14);
+  int hit = 0;
+  for (std::size_t k = 0; k < lo.size(); ++k) {
+    total += phi[k] * 16 * 0.25;  // φ × base area × bin height: the spheres' volume in the bin
+    if (std::fabs(lo[k] - 4.5) < 1e-12 || std::fabs(lo[k] - 5.25) < 1e-12) {
+      EXPECT_NEAR(phi[k], 4 * pi * 5 / 192 / 4, 1e-14);
+      ++hit;
     }
-    if (std::fabs(lo - 4.75) < 1e-12 || std::fabs(lo - 5.0) < 1e-12) {
-      EXPECT_NEAR(phi, 4 * pi * 11 / 192 / 4, 1e-14);
+    if (std::fabs(lo[k] - 4.75) < 1e-12 || std::fabs(lo[k] - 5.0) < 1e-12) {
+      EXPECT_NEAR(phi[k], 4 * pi * 11 / 192 / 4, 1e-14);
+      ++hit;
     }
   }
-  EXPECT_NEAR(total, 4 * std::numbers::pi / 6, 1e-13) << "all the spheres' volume is binned";
-  // At rest: zero mean velocity and zero temperature in every bin.
-  for (const auto& b : bins) {
-    EXPECT_EQ(b.vx, 0.0);
-    EXPECT_EQ(b.v2, 0.0);
-  }
+  EXPECT_EQ(hit, 4);
+  EXPECT_NEAR(total, 4 * pi / 6, 1e-13) << "all the spheres' volume is binned";
+  // At rest: zero mean velocity and zero temperature wherever there are particles.
+  for (std::size_t k = 0; k < lo.size(); ++k)
+    if (std::isfinite(T[k])) {
+      EXPECT_EQ(vz[k], 0.0);
+      EXPECT_EQ(T[k], 0.0);
+    }
 }
 
 TEST(Observers, OneMovingParticleHasZeroTemperature) {
-  // T_g = (m/3)⟨|v − V|²⟩ vanishes for a single particle: V is its own velocity.
-  const Params p = parse_config(kStill, std::vector<std::string>{"particles.n=1"});
-  Simulation sim(p, states({{2, 2, 5}}, {{0.3, -0.2, 0.0}}));
-  observe::Recorder rec(p);
-  for (int k = 0; k < 5; ++k) rec.sample(sim);
-  for (const auto& b : rec.lab().bins())
-    if (b.count > 0) {
-      const double Vx = b.vx / b.count, Vy = b.vy / b.count, Vz = b.vz / b.count;
-      EXPECT_NEAR((b.v2 / b.count - (Vx * Vx + Vy * Vy + Vz * Vz)) / 3, 0.0, 1e-16);  // round-off of 0.13 − 0.13
-      EXPECT_NEAR(Vx, 0.3, 1e-15);
+  // T_g = (m/3)⟨|v − V|²⟩ vanishes for a single particle: V is its own velocity. Two particles
+  // at one height moving ±u in x: V = 0 and T_g = u²/3 exactly. Both read back from run.h5.
+  const Params one = parse_config(kStill, std::vector<std::string>{"particles.n=1"});
+  Simulation a(one, states({{2, 2, 5}}, {{0.3, -0.2, 0.0}}));
+  const fs::path h1 = write_sampled("observe_t1", one, a, 5);
+  const std::vector<double> T1 = read_h5(h1, "/profiles/lab/temperature"), vx = read_h5(h1, "/profiles/lab/velocity_x");
+  int filled = 0;
+  for (std::size_t k = 0; k < T1.size(); ++k)
+    if (std::isfinite(T1[k])) {
+      EXPECT_NEAR(T1[k], 0.0, 1e-16);  // round-off of 0.13 − 0.13
+      EXPECT_NEAR(vx[k], 0.3, 1e-15);
+      ++filled;
     }
+  EXPECT_EQ(filled, 1);
+  const Params two = parse_config(kStill, std::vector<std::string>{"particles.n=2"});
+  Simulation b(two, states({{1, 2, 5.1}, {3, 2, 5.1}}, {{0.4, 0.0, 0.0}, {-0.4, 0.0, 0.0}}));
+  const fs::path h2 = write_sampled("observe_t2", two, b, 1);
+  const std::vector<double> T2 = read_h5(h2, "/profiles/lab/temperature"), lit = read_h5(h2, "/profiles/lab/temperature_literal");
+  filled = 0;
+  for (std::size_t k = 0; k < T2.size(); ++k)
+    if (std::isfinite(T2[k])) {
+      EXPECT_NEAR(T2[k], 0.16 / 3, 1e-16);
+      EXPECT_NEAR(lit[k], 2 * 0.16 / 3, 1e-16);  // the paper's printed (2/3)⟨|v − V|²⟩ (physics.md §6.5)
+      ++filled;
+    }
+  EXPECT_EQ(filled, 1);
 }
 
 TEST(Observers, ZcmAndTwoPhaseCountsOfAConstructedColumn) {
