@@ -2,7 +2,8 @@
 """The column study's numbers (issue #13; docs/reproduction.md): fits every point of one or more
 `lfo-sim sweep` folders with lfo-model and writes, per sweep, under --out:
 
-    NAME.json       lfo-model fit DIR --json (every key of every point, and the power laws)
+    NAME.json       lfo-model fit DIR --json as {"ensembles": [...], "power_laws": [...]} (every key of
+                    every point, and the power laws; empty when fewer than 3 values of S)
     NAME.csv        lfo-model fit DIR --csv
     NAME.md         the tables docs/reproduction.md quotes: per point ω₀, ω₀T, A₀, I₀, Q, the
                     models' ratios and m_g/m_s with their errors; the power laws; the per-claim
@@ -13,9 +14,8 @@
         --out data/results runs/column-study runs/width-study
 
 Unfinished runs are left out (lfo-model says how many); each table says how many runs made
-each point. Needs only the Python standard library.
+each point. Needs Debian's python3-numpy (use /usr/bin/python3).
 """
-import argparse
 import glob
 import json
 import math
@@ -23,27 +23,14 @@ import os
 import subprocess
 import sys
 
+from lfo_results import read_spectrum, study_arguments
+
 
 def fit(lfo_model, sweep, fmt):
     out = subprocess.run([lfo_model, "fit", sweep, fmt], capture_output=True, text=True)
     if out.returncode != 0:
         sys.exit(f"column_report.py: lfo-model fit {sweep} {fmt} failed: {out.stderr.strip()}")
     return out.stdout, out.stderr.strip()
-
-
-def read_spectrum_csv(path):
-    """lfo-model's spectrum.csv: (raw, smoothed) lists of (omega, psd)."""
-    raw, smooth, part = [], [], 0
-    for line in open(path):
-        line = line.strip()
-        if not line:
-            part = 1
-            continue
-        if line.startswith("#") or line.startswith("omega"):
-            continue
-        w, _, p = map(float, line.split(","))
-        (raw if part == 0 else smooth).append((w, p))
-    return raw, smooth
 
 
 def num(x, digits=3):
@@ -134,7 +121,7 @@ def report(name, d, note, costs):
     for e in es:
         if e.get("omega0_fit") is None or not e.get("spectrum_file") or not os.path.exists(e["spectrum_file"]):
             continue
-        raw, smooth = read_spectrum_csv(e["spectrum_file"])
+        raw, smooth = read_spectrum(e["spectrum_file"])
         dw = raw[1][0] - raw[0][0]
         peak = min(smooth, key=lambda r: abs(r[0] - e["omega0_fit"]))[1]
         lines = []
@@ -158,15 +145,9 @@ def report(name, d, note, costs):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("sweeps", nargs="+")
-    ap.add_argument("--lfo-model", required=True)
-    ap.add_argument("--out", required=True)
-    a = ap.parse_args()
+    a = study_arguments(__doc__.splitlines()[0], "column_report.py")
     os.makedirs(a.out, exist_ok=True)
     for sweep in a.sweeps:
-        if not os.path.exists(os.path.join(sweep, "sweep.json")):
-            sys.exit(f"column_report.py: {sweep}: not a sweep folder (no sweep.json)")
         name = os.path.basename(os.path.normpath(sweep))
         js, note = fit(a.lfo_model, sweep, "--json")
         csv, _ = fit(a.lfo_model, sweep, "--csv")
@@ -174,7 +155,7 @@ def main():
         if isinstance(d, list):
             d = {"ensembles": d, "power_laws": []}
         note = note.replace("lfo-model: note: ", "")
-        for ext, text in (("json", js), ("csv", csv), ("md", report(name, d, note, cost(sweep)))):
+        for ext, text in (("json", json.dumps(d, indent=2) + "\n"), ("csv", csv), ("md", report(name, d, note, cost(sweep)))):
             path = os.path.join(a.out, f"{name}.{ext}")
             with open(path + ".tmp", "w") as f:
                 f.write(text)

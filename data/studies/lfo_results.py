@@ -21,6 +21,22 @@ def read_spectrum(path):
     return np.array(raw), np.array(smooth)
 
 
+def study_arguments(description, script):
+    """The study scripts' command line: SWEEP_DIR... --lfo-model PATH --out DIR, each sweep folder
+    checked (a folder without sweep.json exits with one line naming it)."""
+    import argparse
+    import sys
+    ap = argparse.ArgumentParser(description=description)
+    ap.add_argument("sweeps", nargs="+")
+    ap.add_argument("--lfo-model", required=True)
+    ap.add_argument("--out", required=True)
+    a = ap.parse_args()
+    for s in a.sweeps:
+        if not os.path.exists(os.path.join(s, "sweep.json")):
+            sys.exit(f"{script}: {s}: not a sweep folder (no sweep.json)")
+    return a
+
+
 def read_vtk(path):
     """An lfo snapshot (legacy VTK): (t [t_g], positions N×3 [d], kinetic energy N [m d²/t_g²])."""
     lines = open(path).read().split("\n")

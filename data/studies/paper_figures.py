@@ -15,7 +15,6 @@ Each SWEEP_DIR is an `lfo-sim sweep` folder (e.g. runs/column-quick, runs/width-
                       run with the most snapshots (data/studies/fig5-snapshots.toml)
 and figures.json (which runs made each figure). Needs Debian's python3-numpy, -matplotlib, -h5py.
 """
-import argparse
 import glob
 import json
 import os
@@ -30,7 +29,7 @@ try:
     import matplotlib.pyplot as plt
 except ImportError as e:
     sys.exit(f"paper_figures.py: {e}: install Debian's python3-numpy, python3-matplotlib and python3-h5py; run with /usr/bin/python3")
-from lfo_results import read_spectrum, read_vtk
+from lfo_results import read_spectrum, read_vtk, study_arguments
 
 
 def fit_sweep(lfo_model, sweep):
@@ -256,14 +255,7 @@ def fig5(rows, out):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("sweeps", nargs="+")
-    ap.add_argument("--lfo-model", required=True)
-    ap.add_argument("--out", required=True)
-    a = ap.parse_args()
-    for s in a.sweeps:
-        if not os.path.exists(os.path.join(s, "sweep.json")):
-            sys.exit(f"paper_figures.py: {s}: not a sweep folder (no sweep.json)")
+    a = study_arguments(__doc__.splitlines()[0], "paper_figures.py")
     rows = [r for s in a.sweeps for r in fit_sweep(a.lfo_model, s)]
     os.makedirs(a.out, exist_ok=True)
     made = {}
