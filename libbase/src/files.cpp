@@ -10,8 +10,10 @@
 namespace lfo::base {
 
 std::filesystem::path temporary_path(const std::filesystem::path& path) {
+  // The process id keeps two processes writing one file (shards of a sweep refreshing its
+  // manifest) off each other's temporary file; the last rename wins, whole.
   std::string name(1, '.');  // built piecewise: GCC 12 warns falsely (-Wrestrict) on "." + string
-  name.append(path.filename().string()).append(".tmp");
+  name.append(path.filename().string()).append(".").append(std::to_string(::getpid())).append(".tmp");
   return path.parent_path() / name;
 }
 

@@ -178,7 +178,7 @@ void clear_run_folder(const fs::path& dir) {
   for (const char* f : {"config.toml", "run.h5", "summary.json", "profile_lab.csv", "profile_floor.csv",
                         "profile_centred.csv", "checkpoint.bin", "final_state.bin"})
     fs::remove(dir / f);
-  // Temporary files of an earlier writer that died mid-write (".NAME.tmp", lfo/base/files.hpp).
+  // Temporary files of an earlier writer that died mid-write (".NAME.PID.tmp", lfo/base/files.hpp).
   for (const auto& e : fs::directory_iterator(dir)) {
     const std::string n = e.path().filename().string();
     if (e.is_regular_file() && n.size() > 5 && n.front() == '.' && n.ends_with(".tmp")) fs::remove(e.path());
@@ -544,7 +544,51 @@ struct SweepOptions {
   std::string spec, out;
   int jobs = 1;
   bool force = false, dry_run = false, quiet = false;
+  std::string shard;  ///< "I/N" or "auto" (a SLURM array task); empty: every run
 };
+
+/// This process's share of a sweep: the work units u (runs in seed-major order, or a walk's
+/// chains) with u % count == index.
+struct Shard {
+  std::size_t index = 0, count = 1;
+  bool mine(std::size_t unit) const { return unit % count == index; }
+};
+
+/// --shard I/N (0 ≤ I < N), or "auto": SLURM_ARRAY_TASK_ID − SLURM_ARRAY_TASK_MIN of
+/// SLURM_ARRAY_TASK_COUNT, as sbatch --array sets them.
+Shard parse_shard(const std::string& text) {
+  if (text.empty()) return {};
+  auto number = [](const std::string& v, const char* what) {
+    std::size_t used = 0;
+    long long x = -1;
+    try {
+      x = std::stoll(v, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != v.size() || x < 0 || x > (1LL << 40))
+      throw BadInput(std::string("--shard: ") + what + " '" + v.substr(0, 40) + "' is not an integer in 0 … 2^40");
+    return static_cast<std::size_t>(x);
+  };
+  Shard s;
+  if (text == "auto") {
+    const char* id = std::getenv("SLURM_ARRAY_TASK_ID");
+    const char* count = std::getenv("SLURM_ARRAY_TASK_COUNT");
+    const char* min = std::getenv("SLURM_ARRAY_TASK_MIN");
+    if (!id || !count)
+      throw BadInput("--shard auto: SLURM_ARRAY_TASK_ID and SLURM_ARRAY_TASK_COUNT are not set (not a SLURM array task? give --shard I/N)");
+    const std::size_t first = min ? number(min, "SLURM_ARRAY_TASK_MIN") : 0, task = number(id, "SLURM_ARRAY_TASK_ID");
+    if (task < first) throw BadInput("--shard auto: SLURM_ARRAY_TASK_ID is below SLURM_ARRAY_TASK_MIN");
+    s.index = task - first, s.count = number(count, "SLURM_ARRAY_TASK_COUNT");
+  } else {
+    const auto slash = text.find('/');
+    if (slash == std::string::npos) throw BadInput("--shard '" + text.substr(0, 40) + "': allowed I/N with 0 ≤ I < N, or auto");
+    s.index = number(text.substr(0, slash), "I"), s.count = number(text.substr(slash + 1), "N");
+  }
+  if (s.count < 1 || s.index >= s.count)
+    throw BadInput("--shard " + std::to_string(s.index) + "/" + std::to_string(s.count) + ": allowed I/N with N ≥ 1 and 0 ≤ I < N");
+  return s;
+}
 
 std::string seed_folder(std::int64_t s) {
   char name[32];
@@ -594,6 +638,7 @@ void write_manifest(const fs::path& root, const lfo::tools::SweepSpec& spec) {
 int cmd_sweep(const SweepOptions& o) {
   if (o.spec.empty()) throw BadInput("sweep: the spec file name is empty");
   if (o.out.empty()) throw BadInput("sweep: --out DIR is required (the sweep's folder)");
+  const Shard shard = parse_shard(o.shard);
   const lfo::tools::SweepSpec spec = lfo::tools::read_sweep_spec(o.spec);
   const fs::path root(o.out);
   // A walk's step continues from the previous step's run of the same seed, by absolute path.
@@ -691,12 +736,18 @@ int cmd_sweep(const SweepOptions& o) {
   const lfo::tools::SweepPoint* chain_point = nullptr;
   std::int64_t chain_seed = -1;
   bool chain_dirty = false;
-  for (const Planned* plp : order) {
-    const Planned& pl = *plp;
+  std::size_t others = 0;  // runs of other shards
+  for (std::size_t u = 0; u < order.size(); ++u) {
+    const Planned& pl = *order[u];
     const bool same_chain = pl.point->previous >= 0 && chain_seed == pl.seed && chain_point == &spec.points[static_cast<std::size_t>(pl.point->previous)];
     if (!same_chain) ++chains, chain_dirty = false;
     chain_point = pl.point, chain_seed = pl.seed;
     const std::size_t this_chain = chains - 1;
+    // A shard takes whole chains (a walk's steps run in order in one process), else single runs.
+    if (!shard.mine(spec.walk_key.empty() ? u : this_chain)) {
+      ++others;
+      continue;
+    }
     if (chain_dirty) {  // an earlier step runs again: every later step starts from its new state
       jobs.push_back(fresh_job(root / pl.point->name / seed_folder(pl.seed), pl.params));
       chain_of.push_back(this_chain);
@@ -727,8 +778,11 @@ int cmd_sweep(const SweepOptions& o) {
   }
   write_manifest(root, spec);
   if (!o.quiet)
-    std::cerr << "lfo-sim: sweep " << o.spec << ": " << plan.size() << " runs, " << skipped << " finished before, " << jobs.size()
-              << " to run with " << std::min<std::size_t>(static_cast<std::size_t>(o.jobs), std::max<std::size_t>(jobs.size(), 1))
+    std::cerr << "lfo-sim: sweep " << o.spec << ": " << plan.size() << " runs"
+              << (shard.count > 1 ? ", shard " + std::to_string(shard.index) + "/" + std::to_string(shard.count) + " takes " +
+                                        std::to_string(plan.size() - others)
+                                  : std::string())
+              << ", " << skipped << " finished before, " << jobs.size() << " to run with " << std::min<std::size_t>(static_cast<std::size_t>(o.jobs), std::max<std::size_t>(jobs.size(), 1))
               << " jobs\n";
   int status = kExitOk;
   if (!jobs.empty()) status = run_jobs(jobs, std::min<int>(o.jobs, static_cast<int>(jobs.size())), true, false, chain_of);
@@ -786,6 +840,9 @@ int main(int argc, char** argv) {
   sweep->add_flag("--force", so.force, "Accept a changed spec: redo the runs whose config changed");
   sweep->add_flag("--dry-run", so.dry_run, "Print the points and a run-time estimate from short calibration runs; run nothing");
   sweep->add_flag("--quiet", so.quiet, "Print nothing but errors");
+  sweep->add_option("--shard", so.shard,
+                    "Run only this process's share I/N of the runs (a walk: of its chains), 0 ≤ I < N; 'auto': the SLURM array "
+                    "task's (SLURM_ARRAY_TASK_ID, _COUNT, _MIN). Shards may run at once into one --out");
 
   if (const auto stop = lfo::tools::parse_command_line(app, argc, argv, "lfo-sim")) return *stop;
   ro.config_given = run->count("config") > 0, ro.out_given = run->count("--out") > 0, ro.seeds_given = run->count("--seeds") > 0;

@@ -1,4 +1,4 @@
-// Files are written atomically: to a temporary name in the same folder (".NAME.tmp"), flushed and
+// Files are written atomically: to a temporary name in the same folder (".NAME.PID.tmp"), flushed and
 // fsync'ed, then renamed, so nothing half-written ever stands under its final name and a crash
 // leaves either the old file or the new one. libsim (run folders, checkpoints) and libmodel's
 // tools (spectra, tables) write through this one function.
@@ -9,7 +9,8 @@
 
 namespace lfo::base {
 
-/// The temporary name write_file_atomic uses for `path`: ".NAME.tmp" beside it.
+/// The temporary name write_file_atomic uses for `path`: ".NAME.PID.tmp" beside it (PID: this
+/// process's id, so that two processes writing one file never share a temporary file).
 std::filesystem::path temporary_path(const std::filesystem::path& path);
 
 /// Writes `content` to `path` atomically; throws std::runtime_error naming the path and the
