@@ -27,6 +27,34 @@ option(LFO_CHECK_INVARIANTS "Check engine invariants (overlap, box) at every eve
 option(LFO_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(LFO_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(LFO_BUILD_TOOLS "Build lfo-sim and lfo-model" ON)
+option(LFO_IPO "Link-time optimisation of the engine and the programs that run it (not with sanitizers)" ON)
+
+# Link-time optimisation lets the event loop inline across the engine's files (src/engine/):
+# callgrind 5904 -> 5838 instructions per collision at N = 1000, 6394 -> 6325 at N = 32000, bits
+# unchanged (docs/performance.md). The libraries keep fat objects, so that a consumer without LTO
+# (tests, find_package(lfo), lfo.pc) links them as before.
+include(CheckIPOSupported)
+check_ipo_supported(RESULT _lfo_ipo_supported OUTPUT _lfo_ipo_output LANGUAGES CXX)
+set(LFO_USE_IPO OFF)
+if(LFO_IPO AND _lfo_ipo_supported AND NOT LFO_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set(LFO_USE_IPO ON)
+endif()
+if(LFO_USE_IPO)
+  # GCC's linker plugin optimises every link that meets the libraries' LTO sections, and GCC 12
+  # then warns falsely on libstdc++'s string copies (char_traits.h memcpy "reading 81 bytes from a
+  # region of size 16", "bound … exceeds maximum object size"): quiet at link time only; the
+  # compile-time warnings stay on.
+  add_link_options(-Wno-stringop-overread -Wno-stringop-overflow)
+endif()
+# lfo_enable_ipo(TARGET [LIBRARY]): LTO for one target (a library also keeps fat objects).
+function(lfo_enable_ipo target)
+  if(LFO_USE_IPO)
+    set_property(TARGET ${target} PROPERTY INTERPROCEDURAL_OPTIMIZATION ON)
+    if(ARGC GREATER 1)
+      target_compile_options(${target} PRIVATE -ffat-lto-objects)
+    endif()
+  endif()
+endfunction()
 
 # The version string has one home, project(VERSION): every target that prints or writes it gets it.
 add_library(lfo_version INTERFACE)

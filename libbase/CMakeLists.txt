@@ -11,3 +11,4 @@ target_include_directories(lfo_base PUBLIC
 target_compile_features(lfo_base PUBLIC cxx_std_20)
 # h5.hpp holds HDF5 ids (hid_t): users of lfo::base see HDF5's headers.
 target_link_libraries(lfo_base PUBLIC HDF5::HDF5 PRIVATE $<BUILD_INTERFACE:lfo_warnings>)
+lfo_enable_ipo(lfo_base LIBRARY)

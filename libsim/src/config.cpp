@@ -55,7 +55,14 @@ std::string one_line(const std::string& s) {
 }
 
 /// At most 80 characters of a user's text in an error line.
-std::string clip(const std::string& s) { return s.size() <= 80 ? s : s.substr(0, 77) + "..."; }
+/// (Character by character: GCC 12's link-time optimiser warns falsely on substr's memcpy here.)
+std::string clip(const std::string& s) {
+  if (s.size() <= 80) return s;
+  std::string out;
+  out.reserve(80);
+  for (std::size_t i = 0; i < 77; ++i) out.push_back(s[i]);
+  return out.append("...");
+}
 
 std::size_t edit_distance(std::string_view a, std::string_view b) {
   std::vector<std::size_t> row(b.size() + 1);
