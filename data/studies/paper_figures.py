@@ -80,20 +80,30 @@ def groups(rows):
 
 
 def fig4(rows, out):
+    """ω₀ and I₀ of the points with an LFO peak (lfo_resolved); A₀ = σ(z_cm) of every point, hollow
+    where there is no LFO (a bouncing bed's σ is its flight, not an LFO's amplitude)."""
     fig, ax = plt.subplots(1, 3, figsize=(14, 4.2))
     for label, g in groups(rows):
-        S, w, e = series(label, g, "omega0_fit", "omega0_fit_error")
-        ax[0].errorbar(S, w, yerr=e, fmt="o-", capsize=3, label=label)
-        S, I, _ = series(label, g, "I0")
-        ax[1].plot(S, I, "o-", label=label)
+        ok = [r for r in g if r.get("lfo_resolved", True)]
+        S, w, e = series(label, ok, "omega0_fit", "omega0_fit_error")
+        line = ax[0].errorbar(S, w, yerr=e, fmt="o-", capsize=3, label=label)
+        S, I, e = series(label, ok, "I0", "I0_error")
+        ax[1].errorbar(S, I, yerr=e, fmt="o-", capsize=3, color=line[0].get_color())
         S, a0, e = series(label, g, "A0", "A0_error")
-        ax[2].errorbar(S, a0, yerr=e, fmt="o-", capsize=3, label=label)
+        ax[2].plot(S, a0, "-", color=line[0].get_color(), alpha=0.5)
+        S, a0, e = series(label, ok, "A0", "A0_error")
+        ax[2].errorbar(S, a0, yerr=e, fmt="o", capsize=3, color=line[0].get_color())
+        bad = [r for r in g if not r.get("lfo_resolved", True)]
+        if bad:
+            S, a0, _ = series(label, bad, "A0")
+            ax[2].plot(S, a0, "o", mfc="none", color=line[0].get_color())
     for a, (yl, log) in zip(ax, (("ω₀ [rad/t_g] (damped-oscillator fit)", True), ("I₀ = P(ω₀)/P_low − 1", False), ("A₀ = σ(z_cm) [d]", True))):
         a.set_xscale("log")
         if log:
             a.set_yscale("log")
         a.set_xlabel("S = A²ω²/(g d)"), a.set_ylabel(yl), a.grid(True, which="both", alpha=0.3)
     ax[0].legend(fontsize=7)
+    ax[2].set_title("hollow: no LFO peak (a bouncing bed)", fontsize=8)
     fig.suptitle("Paper Fig. 4: the LFO against S (errors: jackknife over seeds, 1σ)", fontsize=10)
     fig.tight_layout()
     fig.savefig(out, dpi=100)
@@ -257,6 +267,14 @@ def fig5(rows, out):
 def main():
     a = study_arguments(__doc__.splitlines()[0], "paper_figures.py")
     rows = [r for s in a.sweeps for r in fit_sweep(a.lfo_model, s)]
+    # The same point in two sweeps (the column set's A = 1 and the width set's l_x = 5): the
+    # ensemble of more runs stands for it.
+    best = {}
+    for r in rows:
+        key = (val(r, "A"), r["lx"], round(val(r, "S"), 6))
+        if key not in best or r["runs"] > best[key]["runs"]:
+            best[key] = r
+    rows = [r for r in rows if best[(val(r, "A"), r["lx"], round(val(r, "S"), 6))] is r]
     os.makedirs(a.out, exist_ok=True)
     made = {}
     p = os.path.join(a.out, "fig4_lfo.png"); fig4(rows, p); made[p] = [r["point"] for r in rows]
