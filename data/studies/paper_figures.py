@@ -5,7 +5,7 @@
         --out docs/figures/paper SWEEP_DIR...
 
 Each SWEEP_DIR is an `lfo-sim sweep` folder (e.g. runs/column-quick, runs/width-quick). Writes:
-  fig3a_zcm.png       z_cm(t) sub-period and stroboscopic, one run at the lowest and a high S (A = 1)
+  fig3a_zcm.png       z_cm(t) sub-period and stroboscopic at S = 64 and 400 (else the lowest and highest S; A = 1)
   fig3b_spectra.png   the ensemble-averaged spectra of several S (A = 1), with each fitted ω₀
   fig4_lfo.png        ω₀ (fit), I₀, A₀ against S per amplitude and per width
   fig6_models.png     ω₀ of the simulation beside the continuum, thermodynamic and cushion models
@@ -159,7 +159,9 @@ def fig3a(rows, out):
     g = pick_A1(rows)
     if not g:
         return []
-    chosen = [g[0], g[-1]] if len(g) > 1 else [g[0]]
+    # The paper's S = 64 and 400 where the sweep has them, else its lowest and highest S.
+    paper = [r for r in g if round(val(r, "S")) in (64, 400)]
+    chosen = paper if len(paper) == 2 else ([g[0], g[-1]] if len(g) > 1 else [g[0]])
     fig, axes = plt.subplots(len(chosen), 1, figsize=(8, 2.6 * len(chosen)), squeeze=False)
     used = []
     for ax, r in zip(axes[:, 0], chosen):
