@@ -144,7 +144,8 @@ OdePrediction predict_from(const Rhs& f, std::vector<double> y0, double omega, d
   // An undamped model's spectrum is a line: take the largest DFT bin in the LFO window
   // [10 Δω, ω/2] and refine it by a parabola through log P of its neighbours.
   const Spectrum& s = out.spectrum;
-  const double lo = 10 * s.domega(), hi = 0.5 * omega;
+  const LfoWindow window = lfo_window(s, omega);
+  const double lo = window.lo, hi = window.hi;
   std::size_t best = 0;
   bool found = false;
   for (std::size_t j = 0; j < s.omega.size(); ++j)

@@ -108,8 +108,8 @@ void resolve(Params& p) {
     d.period = drive.period();
     d.strength = g > 0 ? A * A * d.omega * d.omega / g : std::numeric_limits<double>::infinity();
     d.gamma = g > 0 ? A * d.omega * d.omega / g : std::numeric_limits<double>::infinity();
-    d.v0 = 8.0 * A / d.period;
-    d.alpha = 32.0 * A / (d.period * d.period);
+    d.v0 = drive.v0();  // physics.md §2.1 (drive.cpp: the one home of v0 and α)
+    d.alpha = drive.alpha();
     d.max_wall_speed = drive.max_speed();
     d.max_wall_acceleration = drive.max_acceleration();
   }
