@@ -114,6 +114,15 @@ def report(name, d, note, costs):
             err = math.hypot(e04.get("omega0_fit_error") or 0, e1.get("omega0_fit_error") or 0)
             L.append(f"* S = {S}: ω₀(A = 0.4)/ω₀(A = 1) = {e04['omega0_fit'] / e1['omega0_fit']:.3f} "
                      f"(difference {e04['omega0_fit'] - e1['omega0_fit']:+.4f} ± {err:.4f} rad/t_g)")
+    # Claim 4: the width, ω₀(l_x)/ω₀(5) at one A and S, with both errors.
+    for (A, lx, S), e in sorted(by.items()):
+        base = by.get((A, 5.0, S))
+        if lx == 5.0 or not base or e.get("omega0_fit") is None or base.get("omega0_fit") is None:
+            continue
+        err = math.hypot(e.get("omega0_fit_error") or 0, base.get("omega0_fit_error") or 0)
+        L.append(f"* A = {A:g}, S = {S}: ω₀(l_x = {lx:g})/ω₀(l_x = 5) = {e['omega0_fit'] / base['omega0_fit']:.3f} "
+                 f"(difference {e['omega0_fit'] - base['omega0_fit']:+.4f} ± {err:.4f} rad/t_g; {e['runs']} and {base['runs']} runs; "
+                 f"phase {e.get('phase')})")
     # Claim 2a: the drive lines against the broad peak, in decades: the raw periodogram's highest
     # bin within 3 DFT bins of ω and 2ω against the log-binned spectrum at the fitted ω₀. A line's
     # height grows with the record (its power sits in one bin), the broad peak's does not: the

@@ -329,7 +329,13 @@ EnsembleAnalysis analyse_ensemble(const std::vector<const RunData*>& runs, const
   a.fft_fit_disagree = std::isfinite(w_fit) && std::fabs(a.peak.omega0 - w_fit) > bin;
   if (a.fft_fit_disagree)
     a.warnings.push_back("the argmax and the fitted peak differ by more than the argmax's log bin: trust omega0_fit");
-  a.lfo_resolved = !a.peak.at_window_edge && std::isfinite(w_fit);
+  // A peak stands above the low-frequency plateau (I₀ > 0), which must exist: a "peak" below
+  // 50 Δω (its plateau window [10 Δω, ω₀/5] empty) is a slow drift, not an LFO.
+  const double I0 = a.value("I0");
+  a.lfo_resolved = !a.peak.at_window_edge && std::isfinite(w_fit) && std::isfinite(I0) && I0 > 0;
+  if (!a.lfo_resolved && !a.peak.at_window_edge && std::isfinite(w_fit))
+    a.warnings.push_back("no LFO peak: the fitted peak has no low-frequency plateau below it to stand above (I0 undefined or "
+                         "<= 0: a slow drift); omega0_fit is not an LFO frequency (lfo_resolved = false)");
   if (a.peak.at_window_edge)
     a.warnings.push_back("no LFO peak: the spectrum's maximum is the window's lowest point (10 dω), a trend or a slow state "
                          "change; omega0_fft and the ratio_* to it are not an LFO frequency (lfo_resolved = false)");

@@ -213,6 +213,15 @@ TEST(Ensemble, AnEnsembleWithoutAPeakIsNotAnLfo) {
   all.front().S = 100;
   for (const PowerLawRow& row : power_laws(all)) EXPECT_EQ(row.law.points, 3u) << row.quantity;
   EXPECT_FALSE(power_laws(all).empty());
+  // A slow oscillation (the column study's A = 1, S = 25 seed that fell into its denser state):
+  // ω_n = 0.06 over 3000 T is ≈ 15 Δω, so no plateau lies below it ([10 Δω, ω₀/5] is empty) and
+  // I₀ is undefined: not an LFO, whether or not the fit converges.
+  std::vector<RunData> slow;
+  for (int s = 0; s < 3; ++s) slow.push_back(synthetic_run(300 + s, 0.06, 0.02, 3000));
+  const EnsembleAnalysis w = analyse_ensemble(pointers(slow), fast_options());
+  EXPECT_FALSE(std::isfinite(w.value("I0")));
+  EXPECT_FALSE(w.peak.at_window_edge);  // the argmax is the slow peak itself, not the edge
+  EXPECT_FALSE(w.lfo_resolved);
 }
 
 TEST(Ensemble, DuplicateFoldersAndSeedsAreRefused) {

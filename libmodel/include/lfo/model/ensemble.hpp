@@ -76,8 +76,9 @@ struct EnsembleAnalysis {
   std::optional<double> omega0_full_equation;    ///< paper-literal (§7.3)
   std::optional<double> omega0_full_equation_corrected;
   bool fft_fit_disagree = false;  ///< |argmax − fit| exceeds the argmax's log bin
-  /// An LFO peak is resolved: the argmax is not the window's lowest point (peak.at_window_edge)
-  /// and the damped-oscillator fit converged. When false, omega0_fft is the window's edge (a trend,
+  /// An LFO peak is resolved: the argmax is not the window's lowest point (peak.at_window_edge),
+  /// the damped-oscillator fit converged, and the peak stands above a low-frequency plateau
+  /// (I₀ defined and > 0: ω₀ above 50 Δω). When false, omega0_fft is the window's edge (a trend,
   /// a state change or a bed without an LFO), not an ω₀; power_laws leaves such ensembles out.
   bool lfo_resolved = false;
   std::vector<std::string> warnings;
