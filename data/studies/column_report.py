@@ -117,7 +117,7 @@ def report(name, d, note, costs):
     # Claim 4: the width, ω₀(l_x)/ω₀(5) at one A and S, with both errors.
     for (A, lx, S), e in sorted(by.items()):
         base = by.get((A, 5.0, S))
-        if lx == 5.0 or not base or e.get("omega0_fit") is None or base.get("omega0_fit") is None:
+        if lx == 5.0 or not base or not e.get("lfo_resolved") or not base.get("lfo_resolved"):
             continue
         err = math.hypot(e.get("omega0_fit_error") or 0, base.get("omega0_fit_error") or 0)
         L.append(f"* A = {A:g}, S = {S}: ω₀(l_x = {lx:g})/ω₀(l_x = 5) = {e['omega0_fit'] / base['omega0_fit']:.3f} "

@@ -103,7 +103,7 @@ def fig4(rows, out):
             a.set_yscale("log")
         a.set_xlabel("S = A²ω²/(g d)"), a.set_ylabel(yl), a.grid(True, which="both", alpha=0.3)
     ax[0].legend(fontsize=7)
-    ax[2].set_title("hollow: no LFO peak (a bouncing bed)", fontsize=8)
+    ax[2].set_title("hollow: no resolved LFO peak (a bouncing bed, a mixed or forming state)", fontsize=8)
     fig.suptitle("Paper Fig. 4: the LFO against S (errors: jackknife over seeds, 1σ)", fontsize=10)
     fig.tight_layout()
     fig.savefig(out, dpi=100)
