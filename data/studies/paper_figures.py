@@ -98,8 +98,14 @@ def fig4(rows, out):
             S, a0, _ = series(label, bad, "A0")
             ax[2].plot(S, a0, "o", mfc="none", color=line[0].get_color())
     for a, (yl, log) in zip(ax, (("ω₀ [rad/t_g] (damped-oscillator fit)", True), ("I₀ = P(ω₀)/P_low − 1", False), ("A₀ = σ(z_cm) [d]", True))):
-        a.set_xscale("log")
-        if log:
+        # Log axes only over positive data (a short sweep may resolve no LFO peak at all).
+        ys = [y for line in a.get_lines() for y in np.asarray(line.get_ydata(), dtype=float)]
+        drawn = any(np.isfinite(y) and y > 0 for y in ys)
+        if not drawn:
+            a.text(0.5, 0.5, "no resolved LFO peak", transform=a.transAxes, ha="center", fontsize=8)
+        if drawn:
+            a.set_xscale("log")
+        if log and drawn:
             a.set_yscale("log")
         a.set_xlabel("S = A²ω²/(g d)"), a.set_ylabel(yl), a.grid(True, which="both", alpha=0.3)
     ax[0].legend(fontsize=7)
