@@ -22,6 +22,7 @@ import math
 import os
 import subprocess
 import sys
+import tomllib
 
 from lfo_results import read_spectrum, study_arguments
 
@@ -47,13 +48,16 @@ def pm(e, key, digits=3):
 
 
 def cost(sweep):
-    """Runs, events and wall seconds of the finished runs, per amplitude and width."""
+    """Runs, events and wall seconds of the finished runs, per amplitude and width (from each
+    run's resolved config.toml and summary.json)."""
     rows = {}
     for path in glob.glob(os.path.join(sweep, "*", "seed-*", "summary.json")):
         point = os.path.dirname(os.path.dirname(path))
-        cfg = open(os.path.join(os.path.dirname(path), "config.toml")).read()
-        s = json.load(open(path))
-        key = (amplitude_of(cfg), lx_of(cfg))
+        with open(os.path.join(os.path.dirname(path), "config.toml"), "rb") as f:
+            cfg = tomllib.load(f)
+        with open(path) as f:
+            s = json.load(f)
+        key = (cfg["drive"].get("amplitude", float("nan")), cfg["box"]["lx"])
         r = rows.setdefault(key, {"runs": 0, "events": 0, "wall": 0.0, "max_wall": 0.0, "max_point": ""})
         r["runs"] += 1
         r["events"] += s["events"]
@@ -61,25 +65,6 @@ def cost(sweep):
         if s["wall_seconds"] > r["max_wall"]:
             r["max_wall"], r["max_point"] = s["wall_seconds"], os.path.basename(point)
     return rows
-
-
-def toml_value(cfg, section, key):
-    sec = None
-    for line in cfg.splitlines():
-        line = line.split("#")[0].strip()
-        if line.startswith("["):
-            sec = line.strip("[]")
-        elif sec == section and line.startswith(key + " ") or sec == section and line.startswith(key + "="):
-            return float(line.split("=", 1)[1])
-    return float("nan")
-
-
-def amplitude_of(cfg):
-    return toml_value(cfg, "drive", "amplitude")
-
-
-def lx_of(cfg):
-    return toml_value(cfg, "box", "lx")
 
 
 def report(name, d, note, costs):

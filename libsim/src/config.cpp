@@ -98,7 +98,7 @@ std::vector<std::string> sections() {
   return out;
 }
 
-bool known_key(std::string_view full) { return std::find(keys().begin(), keys().end(), full) != keys().end(); }
+bool known_key(std::string_view full) { return find_key(full) != nullptr; }
 
 /// Reads one config; every error message starts with the source name.
 class Reader {
@@ -175,11 +175,45 @@ class Reader {
     return integer(full, std::isnan(k.fallback) ? 0 : static_cast<std::int64_t>(k.fallback), bound(k.lo), bound(k.hi));
   }
   bool boolean(std::string_view full) const { return boolean(full, spec(full).fallback != 0.0); }
+  /// A boolean whose default is derived (e.g. the build's), not the schema's.
+  bool boolean(std::string_view full, bool def) const {
+    const toml::node* n = node(full);
+    if (!n) return def;
+    if (!n->is_boolean()) fail(std::string(full) + " must be true or false, got " + show(*n));
+    return n->value<bool>().value();
+  }
   std::vector<double> numbers(std::string_view full, std::vector<double> def, std::size_t min_len, std::size_t max_len) const {
     const KeySpec& k = spec(full);
     return numbers(full, std::move(def), k.lo, k.hi, k.lo_open, min_len, max_len);
   }
 
+  /// A one-line string of at most 4096 characters (paths).
+  std::string text(std::string_view full, const std::string& def) const {
+    const toml::node* n = node(full);
+    if (!n) return def;
+    if (!n->is_string()) fail(std::string(full) + " must be a string, got " + show(*n));
+    const std::string s = *n->value<std::string>();
+    if (s.size() > 4096 || s.find_first_of(std::string("\n\r\0", 3)) != std::string::npos)
+      fail(std::string(full) + ": allowed one line of at most 4096 characters");
+    return s;
+  }
+
+  template <class E, std::size_t K>
+  E choice(std::string_view full, E def, const std::array<std::pair<std::string_view, E>, K>& opts) const {
+    const toml::node* n = node(full);
+    if (!n) return def;
+    std::string allowed;
+    for (auto& [name, _] : opts) allowed += (allowed.empty() ? "\"" : ", \"") + std::string(name) + "\"";
+    const auto s = n->value<std::string>();
+    if (n->is_string())
+      for (auto& [name, val] : opts)
+        if (*s == name) return val;
+    fail(std::string(full) + " must be one of " + allowed + "; got " + show(*n));
+  }
+
+ private:
+  // The readers under the schema: every key goes through the spec-driven ones above, so that its
+  // range and default have one home (config_schema.cpp).
   /// A real number in [lo, hi] (open ends where lo_open / hi_open).
   double number(std::string_view full, double def, double lo, double hi, bool lo_open = false,
                 bool hi_open = false, bool required = false, std::string_view what = "") const {
@@ -229,38 +263,7 @@ class Reader {
     return x;
   }
 
-  bool boolean(std::string_view full, bool def) const {
-    const toml::node* n = node(full);
-    if (!n) return def;
-    if (!n->is_boolean()) fail(std::string(full) + " must be true or false, got " + show(*n));
-    return n->value<bool>().value();
-  }
 
-  /// A one-line string of at most 4096 characters (paths).
-  std::string text(std::string_view full, const std::string& def) const {
-    const toml::node* n = node(full);
-    if (!n) return def;
-    if (!n->is_string()) fail(std::string(full) + " must be a string, got " + show(*n));
-    const std::string s = *n->value<std::string>();
-    if (s.size() > 4096 || s.find_first_of(std::string("\n\r\0", 3)) != std::string::npos)
-      fail(std::string(full) + ": allowed one line of at most 4096 characters");
-    return s;
-  }
-
-  template <class E, std::size_t K>
-  E choice(std::string_view full, E def, const std::array<std::pair<std::string_view, E>, K>& opts) const {
-    const toml::node* n = node(full);
-    if (!n) return def;
-    std::string allowed;
-    for (auto& [name, _] : opts) allowed += (allowed.empty() ? "\"" : ", \"") + std::string(name) + "\"";
-    const auto s = n->value<std::string>();
-    if (n->is_string())
-      for (auto& [name, val] : opts)
-        if (*s == name) return val;
-    fail(std::string(full) + " must be one of " + allowed + "; got " + show(*n));
-  }
-
- private:
   static std::string range(double lo, double hi, bool lo_open, bool hi_open) {
     const bool has_lo = std::isfinite(lo), has_hi = std::isfinite(hi);
     std::string s;
@@ -275,7 +278,6 @@ class Reader {
   std::string src_;
 };
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 constexpr std::array<std::pair<std::string_view, SideBoundary>, 2> kSide = {
     {{"wall", SideBoundary::wall}, {"periodic", SideBoundary::periodic}}};

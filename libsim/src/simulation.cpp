@@ -2,11 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <string_view>
 #include <stdexcept>
 #include <string>
-#include <utility>
 
 #include "lfo/sim/kinematics.hpp"
 #include "lfo/sim/predict.hpp"

@@ -244,12 +244,10 @@ TEST(RunFolder, Hdf5LayoutReadsBack) {
   const hid_t ds = H5Dopen2(file, "/series/z_cm", H5P_DEFAULT);
   EXPECT_GT(H5Aexists(ds, "units"), 0);
   H5Dclose(ds);
-  // Reading z_cm back gives the recorder's series.
-  std::vector<double> z(400);
-  const hid_t zs = H5Dopen2(file, "/series/z_cm", H5P_DEFAULT);
-  H5Dread(zs, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, z.data());
-  H5Dclose(zs);
   H5Fclose(file);
+  // Reading z_cm back gives the recorder's series.
+  const std::vector<double> z = read_h5(dir / "run.h5", "/series/z_cm");
+  ASSERT_EQ(z.size(), 400u);
   for (std::size_t k = 0; k < 400; ++k) ASSERT_EQ(z[k], rec.z_cm()[k]);
 }
 
