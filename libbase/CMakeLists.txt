@@ -1,8 +1,9 @@
 # libbase: the small pieces both libsim and libmodel use (namespace lfo::base): one atomic file
-# write and one owner of HDF5 handles and of HDF5's error stack. It depends on nothing of lfo.
+# write, one owner of HDF5 handles and of HDF5's error stack, and one hash (FNV-1a). It depends on nothing of lfo.
 add_library(lfo_base
   src/files.cpp
   src/h5.cpp
+  src/hash.cpp
 )
 add_library(lfo::base ALIAS lfo_base)
 set_target_properties(lfo_base PROPERTIES EXPORT_NAME base OUTPUT_NAME lfo_base)

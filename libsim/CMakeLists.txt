@@ -19,9 +19,17 @@ add_library(lfo_sim
   src/predict.cpp
   src/simulation.cpp
   src/io/summary.cpp
+  src/io/h5_write.cpp
   src/io/run_folder.cpp
-  src/observe/recorder.cpp
+  src/observe/fields.cpp
+  src/observe/floor_stress.cpp
+  src/observe/moments.cpp
+  src/observe/observer.cpp
   src/observe/phase_observer.cpp
+  src/observe/profiles.cpp
+  src/observe/recorder.cpp
+  src/observe/series.cpp
+  src/observe/snapshots.cpp
 )
 add_library(lfo::sim ALIAS lfo_sim)
 set_target_properties(lfo_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME lfo_sim)

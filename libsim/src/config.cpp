@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "default_config.hpp"  // generated: kDefaultConfigText
+#include "lfo/base/hash.hpp"
 #include "lfo/sim/config_schema.hpp"
 
 namespace lfo::sim {
@@ -614,11 +615,7 @@ void visit_config(const Params& p, const ConfigVisitor& f) {
 std::string ensemble_key(const Params& p) {
   Params q = p;
   q.init.seed = 0;
-  std::uint64_t h = 14695981039346656037ull;  // FNV-1a 64, the standard constants
-  for (const unsigned char c : to_toml(q)) h = (h ^ c) * 1099511628211ull;
-  char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
-  return hex;
+  return lfo::base::hex16(lfo::base::fnv1a(to_toml(q)));
 }
 
 std::string to_toml(const Params& p) {

@@ -400,10 +400,7 @@ void Simulation::process_pair(std::uint32_t i) {
   ++stats_.pair_collisions;
   if (elastic) ++stats_.tc_elastic;
   stats_.max_overlap = std::max(stats_.max_overlap, 1.0 - dist);
-  if (now_ >= params_.derived.transient) {
-    ++stats_.window_pair_collisions;
-    stats_.virial += dot(rij, imp.dp);
-  }
+  stats_.virial += dot(rij, imp.dp);
   predict(i);
   predict(j);
 }
@@ -476,20 +473,6 @@ void Simulation::process_segment() {
 }
 
 void Simulation::process_sample() {
-  // Summary accumulators (lab frame): ⟨|v|²⟩, ⟨I|w|²⟩, z_cm mean and variance (Welford).
-  double v2 = 0.0, w2 = 0.0, z = 0.0;
-  for (std::size_t i = 0; i < size(); ++i) {
-    v2 += norm2(vel_at(static_cast<std::uint32_t>(i)));
-    w2 += inertia_ * norm2(w_[i]);
-    z += pos_at(static_cast<std::uint32_t>(i)).z;
-  }
-  const double zcm = z / static_cast<double>(size());
-  ++stats_.samples;
-  stats_.sum_v2 += v2;
-  stats_.sum_Iw2 += w2;
-  const double delta = zcm - stats_.zcm_mean;
-  stats_.zcm_mean += delta / static_cast<double>(stats_.samples);
-  stats_.zcm_m2 += delta * (zcm - stats_.zcm_mean);
   if (sample_hook_) sample_hook_(*this);
   ++sample_k_;
   const auto& d = params_.derived;

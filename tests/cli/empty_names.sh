@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # Issue #12.9: an empty name given on purpose is refused with exit 2 and one line, never replaced by
 # the default (the built-in column, CONFIG-run, one seed), and no folder is made.
-set -uo pipefail
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 SIM=$1
 WORK=$2
-rm -rf "$WORK"; mkdir -p "$WORK"; cd "$WORK"
+fresh "$WORK"; cd "$WORK"
 check() {  # needle command...
   local needle=$1; shift
   out=$("$@" 2>&1 >/dev/null); rc=$?

@@ -1,13 +1,12 @@
 #!/usr/bin/env bash
 # Issue #13: the paper-figure script on a small sweep writes every PNG (non-empty, a PNG) and
 # figures.json naming the runs behind each; column_report.py writes its tables.
-set -uo pipefail
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 SIM=$1
 MODEL=$2
 SRC=$3
 WORK=$4
-rm -rf "$WORK"; mkdir -p "$WORK"; cd "$WORK"
-fail() { echo "$*"; exit 1; }
+fresh "$WORK"; cd "$WORK"
 cat > spec.toml <<'SPEC'
 seeds = [1, 2]
 [set]

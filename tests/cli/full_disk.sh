@@ -2,23 +2,22 @@
 # Issue #12.3: a full disk at the final write. On a small tmpfs the run exits 1 with one line (no
 # HDF5 diagnostics, no crash), leaves no temporary file, and keeps the finished run in
 # checkpoint.bin when that fits; `resume` then writes the outputs, bit for bit those of a run on
-# a roomy disk. The end-of-run checkpoint is nearly as large as run.h5 (≈ 880 against 1000 KB), so
+# a roomy disk. The end-of-run checkpoint is nearly as large as run.h5 (> 800 against 1200 KB), so
 # on a disk too full for run.h5 it is the last periodic checkpoint that stands (write_file_atomic
 # replaces a file only once its successor is complete) and resume re-simulates from there.
 # Skipped (exit 77) where tmpfs cannot be mounted (not root, or a container).
-set -uo pipefail
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 SIM=$1
 WORK=$2
-umount "$WORK/small" 2>/dev/null; rm -rf "$WORK"; mkdir -p "$WORK/small"
+umount "$WORK/small" 2>/dev/null; fresh "$WORK"; mkdir -p "$WORK/small"
 args=(--quiet --set run.periods=600 --set run.checkpoint_interval=300)
 if ! mount -t tmpfs -o size=1100k tmpfs "$WORK/small" 2>/dev/null; then
   echo "full-disk test skipped: cannot mount a tmpfs here (needs root outside a container)"; exit 77
 fi
 trap 'umount "$WORK/small" 2>/dev/null' EXIT
-fail() { echo "$*"; exit 1; }
 "$SIM" run --out "$WORK/roomy" "${args[@]}" || fail "the reference run failed"
-# Checkpoints at 300 and 600 T (≈ 240 and 590 KB; both briefly during the second's write) fit in
-# 1100 KiB; run.h5 (≈ 1000 KB) beside the second does not, nor does the end-of-run checkpoint (≈ 880 KB).
+# Checkpoints at 300 and 600 T (≈ 300 and 700 KB, format 9; both briefly during the second's write) fit in
+# 1100 KiB; run.h5 (≈ 1200 KB) beside the second does not, nor does the end-of-run checkpoint (> 800 KB).
 "$SIM" run --out "$WORK/small/r" "${args[@]}" 2>"$WORK/err"; rc=$?
 [ "$rc" -eq 1 ] || fail "full disk: exit $rc, expected 1: $(cat "$WORK/err")"
 [ "$(wc -l <"$WORK/err")" -eq 1 ] || fail "full disk: expected one line on stderr, got: $(cat "$WORK/err")"

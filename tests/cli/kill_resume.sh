@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # A run killed with SIGKILL at some moment and resumed gives bitwise the same run.h5 (z_cm series
 # and every profile) and final state as a run never interrupted; the checkpoint is then removed.
-set -euo pipefail
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+set -e
 SIM=$1
 WORK=$2
-rm -rf "$WORK"; mkdir -p "$WORK"
+fresh "$WORK"
 args=(run --set run.periods=1500 --set run.transient_periods=50 --set run.checkpoint_interval=10 --quiet)
 "$SIM" "${args[@]}" --out "$WORK/whole"
 for delay in 0.3 1.2; do

@@ -5,13 +5,12 @@
 #    cluster floats ~18 d above a dilute hot layer (DI ≈ 18, phi_bot_max ≈ 0.05 ≪ 0.2).
 #  * A bouncing bed: the column at A = 1, S = Γ = 2.5, a dense bed landing every cycle
 #    (phi_bot_max ≈ 0.58 ≫ 0.4, no inversion).
-set -uo pipefail
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 SIM=$1
 MODEL=$2
 WORK=$3
 SRC=$(cd "$(dirname "$0")/../.." && pwd)
-rm -rf "$WORK"; mkdir -p "$WORK"; cd "$WORK"
-fail() { echo "$*"; exit 1; }
+fresh "$WORK"; cd "$WORK"
 "$SIM" run --out leid --set run.periods=300 --set run.transient_periods=100 --quiet || fail "the Leidenfrost run failed"
 "$SIM" run --out bed --set drive.strength=2.5 --set run.periods=60 --set run.transient_periods=20 --quiet || fail "the bed run failed"
 grep -q '"phase": "leidenfrost"' leid/summary.json || fail "A = 1, S = 400 is not labelled leidenfrost: $(grep -A2 '"phase"' leid/summary.json)"

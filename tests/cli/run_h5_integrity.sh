@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # Issue #12.7: run.h5's datasets carry HDF5's Fletcher-32 checksum, so a run file corrupted on
 # disk is refused by lfo-model (exit 2, one line naming the file) instead of giving wrong numbers.
-set -uo pipefail
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 SIM=$1
 MODEL=$2
 WORK=$3
-rm -rf "$WORK"; mkdir -p "$WORK"
+fresh "$WORK"
 "$SIM" run --out "$WORK/ok" --quiet --set run.periods=300 --set run.transient_periods=20 || exit 1
 "$MODEL" fit "$WORK/ok" --no-spectrum --json >/dev/null || { echo "the intact run does not fit"; exit 1; }
 cp -r "$WORK/ok" "$WORK/bad"

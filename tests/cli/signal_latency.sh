@@ -2,10 +2,11 @@
 # SIGTERM is honoured within a second however long the run's progress slices are (issue #12.2):
 # a run of 10^7 transient periods has slices of 5000 T (≈ 5 s of events each), which the old loop
 # finished before it looked at the flag. Exit 1, a checkpoint, and no other file left behind.
-set -euo pipefail
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+set -e
 SIM=$1
 WORK=$2
-rm -rf "$WORK"; mkdir -p "$WORK"
+fresh "$WORK"
 "$SIM" run --out "$WORK/long" --quiet --set run.transient_periods=1e7 --set run.periods=10 --set run.checkpoint_interval=0 &
 pid=$!
 sleep 1.5

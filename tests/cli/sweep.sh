@@ -3,12 +3,11 @@
 # same run folders bit for bit as an uninterrupted sweep; a changed spec is refused; bad specs
 # exit 2 naming the key, before any run starts (no folder); lfo-model's table of the sweep equals
 # the fits of the runs it is made of.
-set -uo pipefail
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 SIM=$1
 MODEL=$2
 WORK=$3
-rm -rf "$WORK"; mkdir -p "$WORK"; cd "$WORK"
-fail() { echo "$*"; exit 1; }
+fresh "$WORK"; cd "$WORK"
 cat > spec.toml <<'SPEC'
 seeds = "1-2"
 [set]

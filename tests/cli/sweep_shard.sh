@@ -2,11 +2,10 @@
 # A sweep split over processes (--shard I/N, --shard auto in a SLURM array task): three shards
 # run at once into one folder give the same run folders bit for bit as one process, and the
 # manifest counts every run; a walk's chains stay whole; bad shards exit 2 naming --shard.
-set -uo pipefail
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 SIM=$1
 WORK=$2
-rm -rf "$WORK"; mkdir -p "$WORK"; cd "$WORK"
-fail() { echo "$*"; exit 1; }
+fresh "$WORK"; cd "$WORK"
 cat > spec.toml <<'SPEC'
 seeds = "1-2"
 [set]

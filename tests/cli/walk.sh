@@ -4,12 +4,11 @@
 # bit for bit (every dataset of run.h5, and final_state.bin); killed mid-way (SIGKILL) and re-run it
 # gives the same bits as an uninterrupted walk; a continuation that does not fit is refused
 # (exit 2, no folder); bad walk specs exit 2 naming the entry.
-set -uo pipefail
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 SIM=$1
 WORK=$2
 PY=${PYTHON:-/usr/bin/python3}
-rm -rf "$WORK"; mkdir -p "$WORK"; cd "$WORK"
-fail() { echo "$*"; exit 1; }
+fresh "$WORK"; cd "$WORK"
 cat > walk.toml <<'SPEC'
 seeds = [1, 2]
 [set]

@@ -3,10 +3,11 @@
 # PID), duplicate seeds refused, and `lfo-sim resume ENSEMBLE_DIR` finishing every unfinished
 # member — from its checkpoint, or from the start when it never checkpointed — bit for bit as
 # uninterrupted runs, leaving finished members alone.
-set -euo pipefail
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+set -e
 SIM=$1
 WORK=$2
-rm -rf "$WORK"; mkdir -p "$WORK"
+fresh "$WORK"
 short=(--quiet --set run.periods=300 --set run.transient_periods=20 --set run.checkpoint_interval=50)
 expect_rc() {  # expected-rc needle command...
   local want=$1 needle=$2; shift 2

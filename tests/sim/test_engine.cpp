@@ -9,7 +9,10 @@
 #include <string>
 
 #include "fixtures.hpp"
+#include "lfo/base/hash.hpp"
 #include "lfo/sim/config.hpp"
+#include "lfo/sim/io/summary.hpp"
+#include "lfo/sim/observe/recorder.hpp"
 #include "lfo/sim/simulation.hpp"
 
 using namespace lfo::sim;
@@ -172,11 +175,12 @@ TEST(EngineInvariants, NoOverlapAndInsideTheBoxAtEverySample) {
     Simulation sim(params(kColumn, {std::string("drive.strength=") + S, "run.periods=60", "run.transient_periods=0",
                                     "run.sample_interval=0.25"}));
     double worst = 0.0;
-    sim.on_sample([&](const Simulation& s) { worst = std::max(worst, s.max_overlap_now()); });
+    std::size_t samples = 0;
+    sim.on_sample([&](const Simulation& s) { worst = std::max(worst, s.max_overlap_now()), ++samples; });
     sim.run();
     EXPECT_LT(worst, 1e-9) << "S = " << S;
     EXPECT_LT(sim.statistics().max_overlap, 1e-9) << "S = " << S;
-    EXPECT_GT(sim.statistics().samples, 200u);
+    EXPECT_GT(samples, 200u);
   }
 }
 
@@ -200,10 +204,8 @@ namespace {
 /// FNV-1a 64 over the final state (positions, velocities, spins by initial index) and the event
 /// counts: any change of the engine's arithmetic or event order changes it.
 std::uint64_t state_hash(const Simulation& sim) {
-  std::uint64_t h = 14695981039346656037ull;
-  auto bytes = [&](const void* p, std::size_t n) {
-    for (std::size_t k = 0; k < n; ++k) h = (h ^ static_cast<const unsigned char*>(p)[k]) * 1099511628211ull;
-  };
+  std::uint64_t h = lfo::base::kFnv1aBasis;
+  auto bytes = [&](const void* p, std::size_t n) { h = lfo::base::fnv1a(p, n, h); };
   for (std::size_t i = 0; i < sim.size(); ++i) {
     const Vec3 r = sim.position(i), v = sim.velocity(i), w = sim.angular_velocity(i);
     bytes(&r, sizeof r), bytes(&v, sizeof v), bytes(&w, sizeof w);
@@ -245,15 +247,21 @@ TEST(EngineBulk, ElasticHardSpheresPressureNearCarnahanStarling) {
   const double phi = 0.3, n = 500;
   const Params p = params(bulk_config_toml(500, phi) + "[collision]\nnormal_restitution=1.0\nfriction=0.0\n[run]\ntransient=5.0\nduration=10.0\n",
                           {"particles.rough=false"});
+  // Through the summary (observe/moments.hpp: the window's moments and the virial's change).
   Simulation sim(p);
+  observe::Recorder rec(p);
+  sim.on_sample([&rec](const Simulation& x) { rec.sample(x); });
   sim.run();
   const Statistics& s = sim.statistics();
-  const double T = s.sum_v2 / (3.0 * n * static_cast<double>(s.samples));
+  const nlohmann::json j = io::summary_json(sim, rec, 0.0);
+  const double T = j["temperature"].get<double>();
   EXPECT_NEAR(T, 1.0, 1e-9) << "elastic: the temperature stays at its initial value";
-  const double Z = 1.0 + s.virial / (3.0 * n * T * 10.0);
+  const double Z = j["compressibility_factor"].get<double>();
   EXPECT_NEAR(Z / 3.98426 - 1.0, 0.0, 0.04);
+  EXPECT_NEAR(j["pressure"]["total"].get<double>() / (n / (p.box.lx * p.box.ly * p.box.lz) * T * Z) - 1.0, 0.0, 1e-12);
   // Exact identity for elastic hard spheres (T5): ω_c = 6 (Z − 1) √(T/π m) / σ, here within 4%.
-  const double omega_c = 2.0 * static_cast<double>(s.window_pair_collisions) / (n * 10.0);
+  const double omega_c = j["collision_rate_per_particle"].get<double>();
+  EXPECT_NEAR(omega_c * n * 10.0 / 2.0, static_cast<double>(rec.moments().samples() > 0 ? s.pair_collisions - rec.moments().pair_collisions_at_start() : 0), 1e-6);
   EXPECT_NEAR(omega_c / (6.0 * (Z - 1.0) * std::sqrt(T / std::numbers::pi)) - 1.0, 0.0, 0.04);
   EXPECT_LT(s.max_overlap, 1e-9);
 }

@@ -1,6 +1,8 @@
 // Observers against configurations whose answers are known by hand, the checkpoint round trip,
 // and the HDF5 layout read back (issue: lfo-sim run, "Tests").
 #include <gtest/gtest.h>
+
+#include <algorithm>
 #include <hdf5.h>
 
 #include <cmath>
@@ -149,15 +151,15 @@ TEST(Observers, ZcmAndTwoPhaseCountsOfAConstructedColumn) {
   observe::Recorder rec(p);
   rec.sample(sim);
   ASSERT_EQ(rec.samples(), 1);
-  EXPECT_NEAR(rec.z_cm()[0], 3.7, 1e-15);
-  EXPECT_EQ(rec.n_below()[0], 3);
-  ASSERT_EQ(rec.n_solid().size(), 2u);
-  EXPECT_EQ(rec.n_solid()[0], 1);
-  EXPECT_EQ(rec.n_solid()[1], 1);
-  EXPECT_EQ(rec.wall_z()[0], 0.0);
+  EXPECT_NEAR(rec.series().z_cm()[0], 3.7, 1e-15);
+  EXPECT_EQ(rec.series().n_below()[0], 3);
+  ASSERT_EQ(rec.series().n_solid().size(), 2u);
+  EXPECT_EQ(rec.series().n_solid()[0], 1);
+  EXPECT_EQ(rec.series().n_solid()[1], 1);
+  EXPECT_EQ(rec.series().wall_z()[0], 0.0);
   // The centred profile holds the same particles, shifted by z_cm.
   double count = 0;
-  for (const auto& b : rec.centred().bins()) count += b.count;
+  for (const auto& b : rec.profiles().centred().bins()) count += b.count;
   EXPECT_EQ(count, 5.0);
 }
 
@@ -175,10 +177,10 @@ TEST(Observers, UniformGasGivesFlatProfiles) {
   sim.run();
   const double expect = 500.0 / 20.0 * static_cast<double>(rec.samples());
   int checked = 0;
-  for (std::size_t k = 0; k < rec.lab().bins().size(); ++k) {
-    const double lo = rec.lab().edge(k);
+  for (std::size_t k = 0; k < rec.profiles().lab().bins().size(); ++k) {
+    const double lo = rec.profiles().lab().edge(k);
     if (lo < 0 || lo >= 20) continue;
-    EXPECT_NEAR(rec.lab().bins()[k].count / expect, 1.0, 0.1) << "bin at " << lo;
+    EXPECT_NEAR(rec.profiles().lab().bins()[k].count / expect, 1.0, 0.1) << "bin at " << lo;
     ++checked;
   }
   EXPECT_EQ(checked, 20);
@@ -191,21 +193,27 @@ TEST(Checkpoint, RoundTripContinuesBitForBit) {
   observe::Recorder ra(p);
   a.on_sample([&](const Simulation& s) { ra.sample(s); });
   a.advance_to(0.5 * p.derived.t_end);
-  io::BlobWriter w;
+  io::SectionWriter w;
   a.save_state(w);
   ra.save(w);
   Simulation b(p);
   observe::Recorder rb(p);
-  io::BlobReader r(w.bytes().data(), w.bytes().size());
+  const io::SectionReader r(w.bytes().data(), w.bytes().size());
   b.restore_state(r);
   rb.restore(r);
-  EXPECT_TRUE(r.done());
   b.on_sample([&](const Simulation& s) { rb.sample(s); });
   a.run();
   b.run();
   EXPECT_EQ(a.statistics().events, b.statistics().events);
-  ASSERT_EQ(ra.z_cm().size(), rb.z_cm().size());
-  for (std::size_t k = 0; k < ra.z_cm().size(); ++k) ASSERT_EQ(ra.z_cm()[k], rb.z_cm()[k]) << k;
+  // Every observer continues: the floor stress (recomputed from the impulses on restore) and the
+  // summary moments too, bit for bit.
+  EXPECT_EQ(ra.floor_stress().floor_stress(), rb.floor_stress().floor_stress());
+  EXPECT_EQ(ra.floor_stress().side_wall_stress(), rb.floor_stress().side_wall_stress());
+  EXPECT_EQ(ra.moments().sum_v2(), rb.moments().sum_v2());
+  EXPECT_EQ(ra.moments().z_cm_m2(), rb.moments().z_cm_m2());
+  EXPECT_EQ(ra.moments().virial_at_start(), rb.moments().virial_at_start());
+  ASSERT_EQ(ra.series().z_cm().size(), rb.series().z_cm().size());
+  for (std::size_t k = 0; k < ra.series().z_cm().size(); ++k) ASSERT_EQ(ra.series().z_cm()[k], rb.series().z_cm()[k]) << k;
   for (std::size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a.position(i), b.position(i));
 }
 
@@ -248,7 +256,7 @@ TEST(RunFolder, Hdf5LayoutReadsBack) {
   // Reading z_cm back gives the recorder's series.
   const std::vector<double> z = read_h5(dir / "run.h5", "/series/z_cm");
   ASSERT_EQ(z.size(), 400u);
-  for (std::size_t k = 0; k < 400; ++k) ASSERT_EQ(z[k], rec.z_cm()[k]);
+  for (std::size_t k = 0; k < 400; ++k) ASSERT_EQ(z[k], rec.series().z_cm()[k]);
 }
 
 TEST(RunFolder, CorruptCheckpointIsRefusedWithAClearMessage) {
@@ -409,9 +417,83 @@ TEST(FloorStress, RecordedSeriesAveragesToTheWeightPerArea) {
   };
   const auto floor = read("/series/floor_stress"), side = read("/series/side_wall_stress");
   H5Fclose(file);
-  ASSERT_EQ(floor.size(), rec.z_cm().size() - 1);
+  ASSERT_EQ(floor.size(), rec.series().z_cm().size() - 1);
   double m = 0;
   for (std::size_t k = 0; k < floor.size(); ++k) m += (floor[k] + side[k]) / static_cast<double>(floor.size());
   EXPECT_NEAR(m / 12.0, 1.0, 0.03);
   std::printf("[figure] floor stress: <sigma_b + side> = %.4f (N g/eta = 12)\n", m);
+}
+
+TEST(Sections, NamedTypedSectionsReadBackAndRefuseWhatDoesNotFit) {
+  // io/sections.hpp: a section is found by name and its type is checked; a missing, retyped,
+  // duplicated or truncated one is refused with a line that names it.
+  io::SectionWriter w;
+  w.put("a.doubles", std::vector<double>{1.5, -2.0});
+  w.put("a.vectors", std::vector<Vec3>{{1, 2, 3}});
+  w.put("a.count", std::uint64_t{7});
+  w.put("a.text", std::string("hello"));
+  w.put("a.empty", std::vector<std::int32_t>{});
+  const io::SectionReader r(w.bytes().data(), w.bytes().size());
+  std::vector<double> d;
+  std::vector<Vec3> v;
+  std::uint64_t n = 0;
+  std::string t;
+  std::vector<std::int32_t> e{1};
+  r.get("a.doubles", d), r.get("a.vectors", v), r.get("a.count", n), r.get("a.text", t), r.get("a.empty", e);
+  EXPECT_EQ(d, (std::vector<double>{1.5, -2.0}));
+  ASSERT_EQ(v.size(), 1u);
+  EXPECT_EQ(v[0], (Vec3{1, 2, 3}));
+  EXPECT_EQ(n, 7u);
+  EXPECT_EQ(t, "hello");
+  EXPECT_TRUE(e.empty());
+  auto message = [&](auto&& f) {
+    try {
+      f();
+    } catch (const std::runtime_error& x) {
+      return std::string(x.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message([&] { r.get("a.missing", d); }), "checkpoint has no section 'a.missing'");
+  EXPECT_EQ(message([&] { std::vector<std::int64_t> x; r.get("a.doubles", x); }), "checkpoint section 'a.doubles' holds f64, expected i64");
+  EXPECT_NE(message([&] { double x; r.get("a.doubles", x); }).find("holds 2 values, expected 1"), std::string::npos);
+  io::SectionWriter twice;
+  twice.put("x", 1.0), twice.put("x", 2.0);
+  EXPECT_NE(message([&] { io::SectionReader(twice.bytes().data(), twice.bytes().size()); }).find("appears twice"), std::string::npos);
+  EXPECT_NE(message([&] { io::SectionReader(w.bytes().data(), w.bytes().size() - 3); }).find("truncated"), std::string::npos);
+}
+
+TEST(Checkpoint, AMissingObserverSectionIsRefusedByName) {
+  // A checkpoint without one observer's section (an older writer, or a forgery) is refused with
+  // the section's name, not misread: here the summary moments' Σ|v|².
+  const Params p = default_config(std::vector<std::string>{"run.periods=20", "run.transient_periods=5"});
+  Simulation a(p);
+  observe::Recorder ra(p);
+  a.on_sample([&](const Simulation& s) { ra.sample(s); });
+  a.advance_to(0.5 * p.derived.t_end);
+  io::SectionWriter w;
+  a.save_state(w);
+  ra.save(w);
+  {
+    const io::SectionReader whole(w.bytes().data(), w.bytes().size());
+    Simulation b(p);
+    observe::Recorder rb(p);
+    b.restore_state(whole);
+    EXPECT_NO_THROW(rb.restore(whole));  // the whole checkpoint restores
+  }
+  std::vector<unsigned char> bytes = w.bytes();
+  const std::string name = "moments.sum_v2";
+  const auto at = std::search(bytes.begin(), bytes.end(), name.begin(), name.end());
+  ASSERT_NE(at, bytes.end());
+  *(at + 8) = '_';  // moments.sum_v2 -> moments._um_v2: that name is no longer there
+  const io::SectionReader r(bytes.data(), bytes.size());
+  Simulation b(p);
+  observe::Recorder rb(p);
+  b.restore_state(r);
+  try {
+    rb.restore(r);
+    FAIL() << "a checkpoint without moments.sum_v2 was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), "checkpoint has no section 'moments.sum_v2'");
+  }
 }

@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 
+#include "lfo/base/hash.hpp"
 #include "lfo/sim/config.hpp"
 
 namespace lfo::tools {
@@ -90,11 +91,7 @@ SweepSpec read_sweep_spec(const std::filesystem::path& file) {
   in.read(text.data(), static_cast<std::streamsize>(text.size()));
   text.resize(static_cast<std::size_t>(in.gcount()));
   if (!in.eof()) fail(s, "larger than 1 MiB: not a sweep spec");
-  std::uint64_t h = 14695981039346656037ull;  // FNV-1a 64
-  for (const unsigned char c : text) h = (h ^ c) * 1099511628211ull;
-  char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
-  s.hash = hex;
+  s.hash = lfo::base::hex16(lfo::base::fnv1a(text));
   toml::table root;
   try {
     root = toml::parse(text, file.string());

@@ -140,12 +140,14 @@ void CellGrid::permute(const std::vector<std::uint32_t>& order) {
 }
 
 // The checkpoint layout of the grid (checkpoint format 8): nz, then the arrays.
-void CellGrid::save(io::BlobWriter& w) const {
-  w.put(nz), w.put(head), w.put(next), w.put(prev), w.put(cx), w.put(cy), w.put(cz);
+void CellGrid::save(io::SectionWriter& w) const {
+  w.put("engine.cells.nz", nz), w.put("engine.cells.head", head), w.put("engine.cells.next", next), w.put("engine.cells.prev", prev);
+  w.put("engine.cells.cx", cx), w.put("engine.cells.cy", cy), w.put("engine.cells.cz", cz);
 }
 
-void CellGrid::restore(io::BlobReader& r) {
-  r.get(nz), r.get(head), r.get(next), r.get(prev), r.get(cx), r.get(cy), r.get(cz);
+void CellGrid::restore(const io::SectionReader& r) {
+  r.get("engine.cells.nz", nz), r.get("engine.cells.head", head), r.get("engine.cells.next", next), r.get("engine.cells.prev", prev);
+  r.get("engine.cells.cx", cx), r.get("engine.cells.cy", cy), r.get("engine.cells.cz", cz);
 }
 
 std::string CellGrid::validate(std::size_t n) const {

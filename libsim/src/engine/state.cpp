@@ -6,11 +6,14 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "engine/engine_detail.hpp"
 #include "lfo/sim/kinematics.hpp"
 #include "lfo/sim/predict.hpp"
+#include "lfo/sim/io/sections.hpp"
 
 namespace lfo::sim {
 using namespace engine_detail;
@@ -61,27 +64,102 @@ void Simulation::reorder() {
   calendar_.assign(times);
 }
 
-void Simulation::save_state(io::BlobWriter& w) const {
-  w.put(static_cast<std::uint64_t>(k_.size()));
-  w.put(now_), w.put(segment_), w.put(sample_k_), w.put(zeno_time_), w.put(zeno_count_), w.put(next_reorder_);
-  w.put(stats_);
-  w.put(k_), w.put(ncoll_), w.put(t_last_), w.put(w_), w.put(book_);
-  w.put(id_), w.put(slot_of_), w.put(R_), w.put(list_), w.put(cap_);
-  grid_.save(w);
-  w.put(calendar_.times());
+namespace {
+/// The engine's statistics, field by field (the checkpoint's "engine.stats.*" sections): one list
+/// serves save and restore.
+template <class S, class F>
+void statistics_fields(S& s, F&& f) {
+  f("events", s.events), f("pair_collisions", s.pair_collisions), f("floor_collisions", s.floor_collisions);
+  f("side_wall_collisions", s.side_wall_collisions), f("tc_elastic", s.tc_elastic), f("sliding", s.sliding);
+  f("pair_misses", s.pair_misses), f("resting_guard", s.resting_guard), f("recollision_guard", s.recollision_guard);
+  f("sine_iterations", s.sine_iterations), f("max_overlap", s.max_overlap), f("energy.initial", s.energy.initial);
+  f("energy.wall_work", s.energy.wall_work), f("energy.dissipation", s.energy.dissipation);
+  f("energy.guard_work", s.energy.guard_work), f("floor_impulse", s.floor_impulse), f("side_impulse", s.side_impulse);
+  f("virial", s.virial);
 }
 
-void Simulation::restore_state(io::BlobReader& r) {
+/// One field of every record, as an array (a layout change of the records keeps the checkpoint).
+template <class R, class M>
+auto field(const std::vector<R>& records, M R::*member) {
+  std::vector<std::remove_cv_t<std::remove_reference_t<decltype(records[0].*member)>>> out;
+  out.reserve(records.size());
+  for (const R& x : records) out.push_back(x.*member);
+  return out;
+}
+template <class R, class M>
+void set_field(std::vector<R>& records, M R::*member, const std::vector<M>& values) {
+  if (values.size() != records.size())
+    throw std::runtime_error("checkpoint state is inconsistent: an array of " + std::to_string(values.size()) + " entries for " +
+                             std::to_string(records.size()) + " particles");
+  for (std::size_t i = 0; i < records.size(); ++i) records[i].*member = values[i];
+}
+}  // namespace
+
+void Simulation::save_state(io::SectionWriter& w) const {
+  w.put("engine.n", static_cast<std::uint64_t>(k_.size()));
+  w.put("engine.now", now_), w.put("engine.segment", segment_), w.put("engine.sample_k", sample_k_);
+  w.put("engine.zeno_time", zeno_time_), w.put("engine.zeno_count", zeno_count_), w.put("engine.next_reorder", next_reorder_);
+  std::vector<std::uint64_t> by_type(stats_.events_by_type.begin(), stats_.events_by_type.end());
+  w.put("engine.stats.events_by_type", by_type);
+  statistics_fields(stats_, [&](const char* name, const auto& x) { w.put(std::string("engine.stats.") + name, x); });
+  w.put("engine.r", field(k_, &Kinematics::r)), w.put("engine.t", field(k_, &Kinematics::t));
+  w.put("engine.v", field(k_, &Kinematics::v)), w.put("engine.last_partner", field(k_, &Kinematics::last_partner));
+  w.put("engine.list_count", field(k_, &Kinematics::list_count));
+  w.put("engine.ncoll", ncoll_), w.put("engine.t_last", t_last_), w.put("engine.w", w_);
+  for (auto [name, ev] : {std::pair{"engine.event", &Book::ev}, std::pair{"engine.event2", &Book::ev2}}) {
+    const std::vector<ParticleEvent> e = field(book_, ev);
+    std::vector<std::uint8_t> type, face;
+    for (const ParticleEvent& x : e) type.push_back(static_cast<std::uint8_t>(x.type)), face.push_back(x.face);
+    w.put(std::string(name) + ".type", type), w.put(std::string(name) + ".face", face);
+    w.put(std::string(name) + ".partner", field(e, &ParticleEvent::partner));
+    w.put(std::string(name) + ".partner_ncoll", field(e, &ParticleEvent::partner_ncoll));
+  }
+  w.put("engine.event2.time", field(book_, &Book::t2));
+  w.put("engine.id", id_), w.put("engine.slot_of", slot_of_), w.put("engine.list_centre", R_), w.put("engine.list", list_);
+  w.put("engine.list_capacity", cap_);
+  grid_.save(w);
+  w.put("engine.calendar", calendar_.times());
+}
+
+void Simulation::restore_state(const io::SectionReader& r) {
   std::uint64_t n = 0;
-  r.get(n);
+  r.get("engine.n", n);
   if (n != k_.size()) throw std::runtime_error("checkpoint holds " + std::to_string(n) + " particles, the config " + std::to_string(k_.size()));
-  r.get(now_), r.get(segment_), r.get(sample_k_), r.get(zeno_time_), r.get(zeno_count_), r.get(next_reorder_);
-  r.get(stats_);
-  r.get(k_), r.get(ncoll_), r.get(t_last_), r.get(w_), r.get(book_);
-  r.get(id_), r.get(slot_of_), r.get(R_), r.get(list_), r.get(cap_);
+  r.get("engine.now", now_), r.get("engine.segment", segment_), r.get("engine.sample_k", sample_k_);
+  r.get("engine.zeno_time", zeno_time_), r.get("engine.zeno_count", zeno_count_), r.get("engine.next_reorder", next_reorder_);
+  std::vector<std::uint64_t> by_type;
+  r.get("engine.stats.events_by_type", by_type);
+  if (by_type.size() != kEventTypes) throw std::runtime_error("checkpoint state is inconsistent: the event counts by type");
+  std::copy(by_type.begin(), by_type.end(), stats_.events_by_type.begin());
+  statistics_fields(stats_, [&](const char* name, auto& x) { r.get(std::string("engine.stats.") + name, x); });
+  auto restore_field = [&](const char* name, auto member) {
+    std::vector<std::remove_reference_t<decltype(k_[0].*member)>> v;
+    r.get(name, v);
+    set_field(k_, member, v);
+  };
+  restore_field("engine.r", &Kinematics::r), restore_field("engine.t", &Kinematics::t), restore_field("engine.v", &Kinematics::v);
+  restore_field("engine.last_partner", &Kinematics::last_partner), restore_field("engine.list_count", &Kinematics::list_count);
+  r.get("engine.ncoll", ncoll_), r.get("engine.t_last", t_last_), r.get("engine.w", w_);
+  book_.assign(n, Book{});
+  for (auto [name, ev] : {std::pair{"engine.event", &Book::ev}, std::pair{"engine.event2", &Book::ev2}}) {
+    std::vector<std::uint8_t> type, face;
+    std::vector<std::int32_t> partner;
+    std::vector<std::uint32_t> partner_ncoll;
+    r.get(std::string(name) + ".type", type), r.get(std::string(name) + ".face", face);
+    r.get(std::string(name) + ".partner", partner), r.get(std::string(name) + ".partner_ncoll", partner_ncoll);
+    if (type.size() != n || face.size() != n || partner.size() != n || partner_ncoll.size() != n)
+      throw std::runtime_error(std::string("checkpoint state is inconsistent: the sizes of ") + name);
+    for (std::size_t i = 0; i < n; ++i)
+      book_[i].*ev = ParticleEvent{static_cast<EventType>(type[i]), face[i], partner[i], partner_ncoll[i]};
+  }
+  std::vector<double> t2;
+  r.get("engine.event2.time", t2);
+  set_field(book_, &Book::t2, t2);
+  r.get("engine.id", id_), r.get("engine.slot_of", slot_of_), r.get("engine.list_centre", R_), r.get("engine.list", list_);
+  r.get("engine.list_capacity", cap_);
   grid_.restore(r);
   std::vector<double> times;
-  r.get(times);
+  r.get("engine.calendar", times);
   const std::size_t slots = k_.size() + kGlobalSlots;
   validate_restored(times);
   times.resize(slots);

@@ -7,8 +7,9 @@ namespace {
 nlohmann::json finite_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
 }  // namespace
 
-nlohmann::json summary_json(const Simulation& sim, double wall_seconds) {
+nlohmann::json summary_json(const Simulation& sim, const observe::Recorder& rec, double wall_seconds) {
   const Statistics& s = sim.statistics();
+  const observe::MomentsObserver& m = rec.moments();
   const Params& p = sim.params();
   const double n = static_cast<double>(sim.size());
   nlohmann::json j;
@@ -27,28 +28,31 @@ nlohmann::json summary_json(const Simulation& sim, double wall_seconds) {
   j["collisions_per_second"] = finite_or_null(wall_seconds > 0 ? static_cast<double>(s.collisions()) / wall_seconds : NAN);
   j["periods_per_second"] = finite_or_null(wall_seconds > 0 && p.derived.period > 0 ? sim.time() / p.derived.period / wall_seconds : NAN);
 
-  const double samples = static_cast<double>(s.samples);
-  const double T = samples > 0 ? s.sum_v2 / (3.0 * n * samples) : NAN;
-  j["samples"] = s.samples;
+  const double samples = static_cast<double>(m.samples());
+  const double T = samples > 0 ? m.sum_v2() / (3.0 * n * samples) : NAN;
+  j["samples"] = m.samples();
   j["temperature"] = finite_or_null(T);
-  j["rotational_temperature"] = finite_or_null(samples > 0 ? s.sum_Iw2 / (3.0 * n * samples) : NAN);
-  j["mean_z_cm"] = finite_or_null(samples > 0 ? s.zcm_mean : NAN);
-  j["std_z_cm"] = finite_or_null(samples > 0 ? std::sqrt(s.zcm_m2 / samples) : NAN);
+  j["rotational_temperature"] = finite_or_null(samples > 0 ? m.sum_Iw2() / (3.0 * n * samples) : NAN);
+  j["mean_z_cm"] = finite_or_null(samples > 0 ? m.z_cm_mean() : NAN);
+  j["std_z_cm"] = finite_or_null(samples > 0 ? std::sqrt(m.z_cm_m2() / samples) : NAN);
 
+  // The window's pair collisions and virial: the engine's counters now less at the first sample.
   const double window = sim.time() - p.derived.transient;
+  const double virial = s.virial - m.virial_at_start();
+  const double window_pairs = samples > 0 ? static_cast<double>(s.pair_collisions - m.pair_collisions_at_start()) : NAN;
   const bool bulk = p.box.x == SideBoundary::periodic && p.box.y == SideBoundary::periodic && p.box.z == ZBoundary::periodic;
   j["compressibility_factor"] =
-      bulk && window > 0 && T > 0 ? finite_or_null(1.0 + s.virial / (3.0 * n * T * window)) : nlohmann::json(nullptr);
+      bulk && window > 0 && T > 0 ? finite_or_null(1.0 + virial / (3.0 * n * T * window)) : nlohmann::json(nullptr);
   // Pressure of a periodic bulk run: kinetic n T plus collisional n T (Z − 1) = Σ r_ij·Δp/(3 V t).
   if (bulk && window > 0 && T > 0) {
     const double V = p.box.lx * p.box.ly * p.box.lz, nd = n / V;
-    const double collisional = s.virial / (3.0 * V * window);
+    const double collisional = virial / (3.0 * V * window);
     j["pressure"] = {{"kinetic", nd * T}, {"collisional", collisional}, {"total", nd * T + collisional}};
   } else {
     j["pressure"] = nullptr;
   }
   j["collision_rate_per_particle"] =
-      finite_or_null(window > 0 ? 2.0 * static_cast<double>(s.window_pair_collisions) / (n * window) : NAN);
+      finite_or_null(window > 0 ? 2.0 * window_pairs / (n * window) : NAN);
   j["max_overlap"] = s.max_overlap;
   const double coll = static_cast<double>(s.collisions());
   j["tc_elastic_fraction"] = finite_or_null(coll > 0 ? static_cast<double>(s.tc_elastic) / coll : NAN);

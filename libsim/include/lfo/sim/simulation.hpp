@@ -23,7 +23,7 @@
 #include "lfo/sim/collide.hpp"
 #include "lfo/sim/drive.hpp"
 #include "lfo/sim/engine/cell_grid.hpp"
-#include "lfo/sim/io/blob.hpp"
+#include "lfo/sim/io/sections.hpp"
 #include "lfo/sim/lattice.hpp"
 #include "lfo/sim/params.hpp"
 #include "lfo/sim/vec3.hpp"
@@ -55,7 +55,8 @@ struct EnergyBudget {
   double guard_work = 0.0;   ///< energy added by the resting-contact guard (physics.md §3.3)
 };
 
-/// Running statistics of a simulation.
+/// Running statistics of a simulation: counters and sums over events since t = 0. The engine
+/// knows no measured window; the observers (observe/) take what they need at their samples.
 struct Statistics {
   std::array<std::uint64_t, kEventTypes> events_by_type{};
   std::uint64_t events = 0;           ///< every popped event, invalid ones included
@@ -72,17 +73,11 @@ struct Statistics {
   EnergyBudget energy;
   /// Vertical momentum the walls gave the particles since t = 0 [m d/t_g]: the floor's (its
   /// collisions and resting guard) and the side walls' (friction of the moving box). Their rate,
-  /// per base area, is the bottom stress σ_b(t) of physics.md §7.1 (observe/: /series/floor_stress).
+  /// per base area, is the bottom stress σ_b(t) of physics.md §7.1 (observe/floor_stress.hpp).
   double floor_impulse = 0.0, side_impulse = 0.0;
-
-  // Measured window (after the transient).
-  std::uint64_t window_pair_collisions = 0;
-  double virial = 0.0;  ///< Σ r_ij·Δp over pair collisions in the window (for P, physics.md T5)
-  std::uint64_t samples = 0;
-  double sum_v2 = 0.0;    ///< Σ over samples and particles of |v|²
-  double sum_Iw2 = 0.0;   ///< Σ of I |w|²
-  double zcm_mean = 0.0;  ///< running mean of z_cm (Welford)
-  double zcm_m2 = 0.0;    ///< running Σ (z_cm − mean)²
+  /// Σ r_ij·Δp over every pair collision since t = 0 (the collisional pressure, physics.md T5;
+  /// observe/moments.hpp takes its change over the measured window).
+  double virial = 0.0;
 
   std::uint64_t collisions() const { return pair_collisions + floor_collisions + side_wall_collisions; }
 };
@@ -125,8 +120,9 @@ class Simulation {
 
   /// The complete dynamic state, for checkpoints: restoring it into a Simulation built from the
   /// same parameters continues the run bit for bit.
-  void save_state(io::BlobWriter& w) const;
-  void restore_state(io::BlobReader& r);
+  /// Written as named sections (io/sections.hpp, "engine.*"), one array per field.
+  void save_state(io::SectionWriter& w) const;
+  void restore_state(const io::SectionReader& r);
 
   /// Heap memory held by the engine's state [bytes] (particles, lists, cells, calendar).
   std::size_t memory_bytes() const;

@@ -11,7 +11,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "lfo/sim/io/blob.hpp"
+#include "lfo/sim/io/sections.hpp"
 #include "lfo/sim/predict.hpp"
 #include "lfo/sim/vec3.hpp"
 
@@ -70,8 +70,8 @@ struct CellGrid {
   /// Permutes the per-particle coordinates with the renumbering new k ← old order[k].
   void permute(const std::vector<std::uint32_t>& order);
 
-  void save(io::BlobWriter& w) const;
-  void restore(io::BlobReader& r);
+  void save(io::SectionWriter& w) const;
+  void restore(const io::SectionReader& r);
   /// Checks sizes, coordinates and the linked lists of a restored grid against n particles: every
   /// particle in exactly one list, the one of its own cell, with consistent back links (a forged
   /// cycle would loop the neighbour search forever). Returns an empty string or what is wrong.

@@ -8,6 +8,8 @@
 #include <type_traits>
 #include <vector>
 
+#include "lfo/base/hash.hpp"
+
 namespace lfo::sim::io {
 
 class BlobWriter {
@@ -25,6 +27,13 @@ class BlobWriter {
     if (v.empty()) return;  // an empty vector's data() may be null
     const auto* p = reinterpret_cast<const unsigned char*>(v.data());
     bytes_.insert(bytes_.end(), p, p + v.size() * sizeof(T));
+  }
+  /// n bytes from p, with their count first (read back as a std::vector<unsigned char>).
+  void put_bytes(const void* p, std::size_t n) {
+    put(static_cast<std::uint64_t>(n));
+    if (n == 0) return;
+    const auto* b = static_cast<const unsigned char*>(p);
+    bytes_.insert(bytes_.end(), b, b + n);
   }
   void put(const std::string& s) {
     put(static_cast<std::uint64_t>(s.size()));
@@ -74,11 +83,10 @@ class BlobReader {
   const unsigned char* end_;
 };
 
-/// FNV-1a 64-bit checksum of a byte range.
-inline std::uint64_t checksum(const unsigned char* data, std::size_t n) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (std::size_t i = 0; i < n; ++i) h = (h ^ data[i]) * 1099511628211ull;
-  return h;
+/// The checksum of a framed file's payload: FNV-1a 64 (lfo/base/hash.hpp), with the standard
+/// offset basis for checkpoints (format 9 on) and lfo's variant for final_state.bin format 1.
+inline std::uint64_t checksum(const unsigned char* data, std::size_t n, std::uint64_t basis = lfo::base::kFnv1aBasis) {
+  return lfo::base::fnv1a(data, n, basis);
 }
 
 }  // namespace lfo::sim::io

@@ -26,7 +26,7 @@ class CheckpointError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-inline constexpr std::uint32_t kCheckpointVersion = 8;  // 8: the phase observer; 7: the walls' impulses
+inline constexpr std::uint32_t kCheckpointVersion = 9;  // 9: named typed sections (io/sections.hpp), one per observer; 8: the phase observer
 
 /// Keys a caller adds to summary.json from the finished run.h5 (lfo-sim: the phase label, which
 /// libmodel computes; libsim knows no analysis).

@@ -19,42 +19,22 @@
 #include <cstdint>
 #include <vector>
 
-#include "lfo/sim/drive.hpp"
-#include "lfo/sim/io/blob.hpp"
-#include "lfo/sim/params.hpp"
-#include "lfo/sim/vec3.hpp"
+#include "lfo/sim/observe/observer.hpp"
 
 namespace lfo::sim::observe {
 
-/// The state at one sample time, read from the engine once and shared by every observer.
-struct SampleView {
-  double t = 0.0;
-  WallState wall;
-  const std::vector<Vec3>& r;  ///< positions [d]
-  const std::vector<Vec3>& v;  ///< velocities [d/t_g]
-  const std::vector<Vec3>& w;  ///< angular velocities [1/t_g]
-};
-
-/// Sums of one bin of a 2-D (x, z) field: the recorder's lab-frame fields and the phase
-/// observer's windowed floor-frame ones.
-struct FieldBin {
-  double count = 0, vx = 0, vy = 0, vz = 0, v2 = 0;
-  void add(double x, double y, double z) { count += 1, vx += x, vy += y, vz += z, v2 += x * x + y * y + z * z; }
-};
-
-/// Columns of the 2-D fields: bins of output.field_bin across l_x (at least one).
-inline std::int32_t field_columns(const Params& p) {
-  return std::max(1, static_cast<std::int32_t>(std::ceil(p.box.lx / p.output.field_bin - 1e-9)));
-}
-
-class PhaseObserver {
+class PhaseObserver final : public Observer {
  public:
   static constexpr int kPhaseBins = 40;  ///< bins of the phase over two drive periods
 
   explicit PhaseObserver(const Params& p);
 
-  /// Records the state at one sample; `strobe`: t = (n + 1/4) T.
-  void sample(const SampleView& s, bool strobe);
+  void sample(const SampleView& s) override;
+  void save(io::SectionWriter& w) const override;
+  /// Restores and checks the sizes against the config and the series (a forged checkpoint is refused).
+  void restore(const io::SectionReader& r, const RestoreContext& c) override;
+  /// /phase, and /series/kinetic_energy.
+  void write(const io::H5Group& file) const override;
 
   // Phase-resolved near-floor packing: sums of φ_bot over the samples in each phase bin.
   const std::vector<double>& phi_bot_sum() const { return phi_bot_sum_; }
@@ -70,9 +50,6 @@ class PhaseObserver {
   const std::vector<double>& bed_height() const { return bed_height_; }
   const std::vector<double>& kinetic_energy() const { return kinetic_; }  ///< per sample [m d²/t_g²]
 
-  void save(io::BlobWriter& w) const;
-  /// Restores and checks the sizes against the config (a forged checkpoint is refused).
-  void restore(io::BlobReader& r, std::size_t samples, std::size_t strobes);
 
  private:
   Params p_;

@@ -1,0 +1,76 @@
+#include "lfo/sim/observe/series.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "io/h5_write.hpp"
+
+namespace lfo::sim::observe {
+
+SeriesObserver::SeriesObserver(const Params& p) : max_samples_(p.derived.samples), g_free_(p.output.g_free) {
+  const auto k = static_cast<std::size_t>(p.derived.samples);
+  time_.reserve(k), zcm_.reserve(k), wall_.reserve(k), n_below_.reserve(k);
+}
+
+void SeriesObserver::sample(const SampleView& s) {
+  time_.push_back(s.t);
+  zcm_.push_back(s.z_cm);
+  wall_.push_back(s.wall.z);
+  if (s.strobe) strobe_.push_back(static_cast<std::int64_t>(time_.size()) - 1);
+  heights_.clear();
+  std::int32_t below = 0;
+  for (const Vec3& r : s.r) {
+    if (r.z < s.z_cm) ++below;
+    else if (r.z > s.z_cm) heights_.push_back(r.z);
+  }
+  std::sort(heights_.begin(), heights_.end());
+  n_below_.push_back(below);
+  for (double gap : g_free_) {
+    double prev = s.z_cm;
+    std::int32_t solid = 0;
+    for (double h : heights_) {
+      if (h - prev > gap) break;
+      prev = h;
+      ++solid;
+    }
+    n_solid_.push_back(solid);
+  }
+}
+
+void SeriesObserver::save(io::SectionWriter& w) const {
+  w.put("series.time", time_), w.put("series.z_cm", zcm_), w.put("series.wall_z", wall_);
+  w.put("series.n_below", n_below_), w.put("series.n_solid", n_solid_), w.put("series.g_free", g_free_);
+  w.put("series.stroboscopic_index", strobe_);
+}
+
+void SeriesObserver::restore(const io::SectionReader& r, const RestoreContext&) {
+  const std::vector<double> g_free = g_free_;
+  r.get("series.time", time_), r.get("series.z_cm", zcm_), r.get("series.wall_z", wall_);
+  r.get("series.n_below", n_below_), r.get("series.n_solid", n_solid_), r.get("series.g_free", g_free_);
+  r.get("series.stroboscopic_index", strobe_);
+  const std::size_t K = time_.size();
+  bool ok = zcm_.size() == K && wall_.size() == K && n_below_.size() == K && n_solid_.size() == K * g_free_.size() &&
+            g_free_ == g_free && K <= static_cast<std::size_t>(max_samples_) && strobe_.size() <= K;
+  for (std::int64_t s : strobe_) ok = ok && s >= 0 && static_cast<std::size_t>(s) < K;
+  for (double x : zcm_) ok = ok && std::isfinite(x);
+  if (!ok) throw std::runtime_error("checkpoint state is inconsistent: the recorded series do not fit the config");
+}
+
+void SeriesObserver::write(const io::H5Group& file) const {
+  const io::H5Group g = file.group("series");
+  const hsize_t k = time_.size(), G = g_free_.size();
+  g.dataset("time", time_, {k}, "t_g", "sample times (after the transient)");
+  g.dataset("z_cm", zcm_, {k}, "d", "centre of mass height, lab frame (mean floor at z = 0)");
+  g.dataset("wall_z", wall_, {k}, "d", "floor position z_w(t)");
+  g.dataset("n_below", n_below_, {k}, "particles", "particles with z < z_cm (for rho_g, physics.md 6.6)");
+  g.dataset("n_solid", n_solid_, {k, G}, "particles", "particles with z_cm < z <= cluster top, one column per g_free (for m_s, physics.md 6.6)");
+  g.dataset("g_free", g_free_, {G}, "d", "free-flight gap criteria of the n_solid columns");
+  std::vector<double> st, sz;
+  for (std::int64_t i : strobe_) st.push_back(time_[static_cast<std::size_t>(i)]), sz.push_back(zcm_[static_cast<std::size_t>(i)]);
+  g.dataset("stroboscopic_index", strobe_, {strobe_.size()}, "1", "sample indices at t = (n + 1/4) T");
+  g.dataset("stroboscopic_time", st, {st.size()}, "t_g", "times at the wall's maximum");
+  g.dataset("stroboscopic_z_cm", sz, {sz.size()}, "d", "z_cm at the wall's maximum");
+}
+
+}  // namespace lfo::sim::observe
