@@ -186,16 +186,28 @@ TEST(Observers, UniformGasGivesFlatProfiles) {
   EXPECT_EQ(checked, 20);
 }
 
+namespace {
+/// A run of `p` stopped halfway, with its checkpoint sections (engine, then recorder) in w.
+struct Halfway {
+  explicit Halfway(const Params& p) : sim(p), rec(p) {
+    sim.on_sample([this](const Simulation& s) { rec.sample(s); });
+    sim.advance_to(0.5 * p.derived.t_end);
+    sim.save_state(w);
+    rec.save(w);
+  }
+  Simulation sim;
+  observe::Recorder rec;
+  io::SectionWriter w;
+};
+}  // namespace
+
 TEST(Checkpoint, RoundTripContinuesBitForBit) {
   // Save engine and recorder mid-run, restore into fresh objects, continue both: same bits.
   const Params p = default_config(std::vector<std::string>{"run.periods=60", "run.transient_periods=10"});
-  Simulation a(p);
-  observe::Recorder ra(p);
-  a.on_sample([&](const Simulation& s) { ra.sample(s); });
-  a.advance_to(0.5 * p.derived.t_end);
-  io::SectionWriter w;
-  a.save_state(w);
-  ra.save(w);
+  Halfway h(p);
+  Simulation& a = h.sim;
+  observe::Recorder& ra = h.rec;
+  const io::SectionWriter& w = h.w;
   Simulation b(p);
   observe::Recorder rb(p);
   const io::SectionReader r(w.bytes().data(), w.bytes().size());
@@ -467,13 +479,8 @@ TEST(Checkpoint, AMissingObserverSectionIsRefusedByName) {
   // A checkpoint without one observer's section (an older writer, or a forgery) is refused with
   // the section's name, not misread: here the summary moments' Σ|v|².
   const Params p = default_config(std::vector<std::string>{"run.periods=20", "run.transient_periods=5"});
-  Simulation a(p);
-  observe::Recorder ra(p);
-  a.on_sample([&](const Simulation& s) { ra.sample(s); });
-  a.advance_to(0.5 * p.derived.t_end);
-  io::SectionWriter w;
-  a.save_state(w);
-  ra.save(w);
+  const Halfway h(p);
+  const io::SectionWriter& w = h.w;
   {
     const io::SectionReader whole(w.bytes().data(), w.bytes().size());
     Simulation b(p);
