@@ -6,6 +6,14 @@ endfunction()
 
 file(MAKE_DIRECTORY ${WORK})
 expect_exit(ok 0 "" check)
+# A bed resting on the floor: check says what it costs (issue #12 item 1), and the Leidenfrost
+# default says nothing of it.
+expect_command(0 "below Gamma = 1.233701 it never leaves the floor" FALSE ${LFO_SIM} check --set drive.strength=1.2)
+expect_command(0 "" FALSE ${LFO_SIM} check)
+string(FIND "${LAST_OUT}" "a bed resting" pos)
+if(NOT pos EQUAL -1)
+  message(FATAL_ERROR "the default column (Gamma = 400) got the resting-bed note:\n${LAST_OUT}")
+endif()
 expect_exit(help 0 "" --help)
 expect_exit(unknown_key 2 "did you mean 'drive.amplitude'" check --set drive.amplitde=2)
 expect_exit(range 2 "drive.amplitude = -1 is out of range" check --set drive.amplitude=-1)

@@ -81,6 +81,17 @@ void print_derived(const Params& p) {
     std::cout << "#   max wall speed = " << fmt(d.max_wall_speed) << " d/t_g, max wall acceleration = "
               << fmt(d.max_wall_acceleration) << " d/t_g^2\n";
   }
+  // A bed resting on the floor costs the TC model's rate (docs/performance.md, "a bed at rest";
+  // issue #12 item 1): say so before a long run is started.
+  const bool floor = p.box.z == lfo::sim::ZBoundary::open && p.gravity.g > 0;
+  const bool moving = p.drive.shape != lfo::sim::DriveShape::none;
+  if (floor && (!moving || d.gamma < 2.5)) {
+    const double lift_off = p.drive.shape == lfo::sim::DriveShape::biparabolic ? 1.2337005501361697 : 1.0;  // π²/8 or 1
+    std::cout << "#   note: " << (moving ? "Gamma = " + fmt(d.gamma) + " < 2.5" : std::string("no drive"))
+              << ": a bed resting on the floor costs up to ~10/t_c events per particle and t_g (t_c = " << fmt(p.collision.t_c)
+              << (moving && d.gamma < lift_off ? "; below Gamma = " + fmt(lift_off) + " it never leaves the floor" : std::string())
+              << "; docs/performance.md, \"a bed at rest\")\n";
+  }
   std::cout << "#   run: transient " << fmt(d.transient) << " t_g, window " << fmt(d.duration) << " t_g (end at "
             << fmt(d.t_end) << " t_g), " << d.samples << " samples every " << fmt(d.sample_interval) << " t_g\n";
   std::cout << "#   memory: about " << fmt(d.memory_bytes / (1 << 20)) << " MiB (engine and recorded series)\n";
