@@ -89,6 +89,7 @@ lfo_add_test(test_validation_ball SOURCES validation/test_ball.cpp LIBS lfo::sim
 lfo_add_test(test_validation_barometric SOURCES validation/test_barometric.cpp LIBS lfo::sim LABELS validation)
 lfo_add_test(test_validation_invariants SOURCES validation/test_invariants.cpp LIBS lfo::sim LABELS validation)
 lfo_add_test(test_validation_dilute_gas SOURCES validation/test_dilute_gas.cpp LIBS lfo::sim LABELS validation)
+lfo_add_test(test_validation_bed SOURCES validation/test_bed.cpp LIBS lfo::sim LABELS validation)
 if(LFO_BUILD_TOOLS)
   add_test(NAME validation.phase_states COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/validation/phase_states.sh $<TARGET_FILE:lfo-sim>
            $<TARGET_FILE:lfo-model> ${CMAKE_CURRENT_BINARY_DIR}/phase_states_work)

@@ -306,10 +306,18 @@ void Simulation::step() {
   // Zeno guard: an endless cascade of events at one instant means a bug or a resting contact
   // without the resting-contact guard; stop with a message instead of hanging.
   if (t == zeno_time_) {
-    if (++zeno_count_ > kZenoLimit)
+    if (++zeno_count_ > kZenoLimit) {
+      // Side walls a whole number of diameters apart hold a row of touching particles from wall to
+      // wall with no play: a crystalline floor layer then jams and rattles without bound
+      // (docs/performance.md, "a bed at rest": the 5 × 5 column settling without drive).
+      auto whole = [](double l) { return std::fabs(l - std::round(l)) < 1e-9; };
+      const bool jam = (!grid_.px && whole(grid_.Lx)) || (!grid_.py && whole(grid_.Ly));
       throw std::runtime_error("more than " + std::to_string(kZenoLimit) + " events at t = " + std::to_string(t) +
-                               (params_.engine.resting_guard ? ": a Zeno loop that the resting-contact guard (on) does not catch: a bed at rest? (report it)"
-                                                             : ": a Zeno loop (engine.resting_guard is off: turn it on)"));
+                               (!params_.engine.resting_guard ? ": a Zeno loop (engine.resting_guard is off: turn it on)"
+                                : jam ? ": a Zeno loop, likely a jammed row: side walls a whole number of diameters apart leave a "
+                                        "crystalline floor layer no play (e.g. box.lx = box.ly = 5.01 avoids it; docs/performance.md, \"a bed at rest\")"
+                                      : ": a Zeno loop that the resting-contact guard (on) does not catch: a bed at rest? (report it)"));
+    }
   } else {
     zeno_time_ = t, zeno_count_ = 0;
   }

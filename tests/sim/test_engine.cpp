@@ -265,3 +265,20 @@ TEST(EngineBulk, ElasticHardSpheresPressureNearCarnahanStarling) {
   EXPECT_NEAR(omega_c / (6.0 * (Z - 1.0) * std::sqrt(T / std::numbers::pi)) - 1.0, 0.0, 0.04);
   EXPECT_LT(s.max_overlap, 1e-9);
 }
+
+TEST(EngineZeno, AJammedRowIsNamedInTheZenoMessage) {
+  // Issue #12 item 1: side walls 5 d apart hold 5 touching particles from wall to wall with no
+  // play, so a row that moves at all collides endlessly at one instant (the undriven 5 × 5 column
+  // settled into such a floor layer and stopped at t = 20.9). The engine cannot make progress
+  // there; what it owes the user is a message that names the cause and the way out.
+  const Params p = params(kDrop, {"particles.n=5", "gravity.g=0.0", "run.duration=1.0", "run.sample_interval=1.0"});
+  ParticleStates s;
+  for (int k = 0; k < 5; ++k) s.r.push_back({0.5 + k, 2.5, 0.5}), s.v.push_back({k == 0 ? 1e-3 : 0.0, 0.0, 0.0}), s.w.push_back({});
+  Simulation sim(p, s);
+  try {
+    sim.run();
+    FAIL() << "a jammed row ran on";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("jammed row"), std::string::npos) << e.what();
+  }
+}
