@@ -17,6 +17,7 @@
 #include "lfo/base/h5.hpp"
 #include "lfo/sim/config.hpp"
 #include "lfo/sim/io/blob.hpp"
+#include "lfo/sim/io/h5_write.hpp"
 #include "lfo/sim/io/run_folder.hpp"
 #include "lfo/sim/observe/recorder.hpp"
 #include "lfo/sim/simulation.hpp"
@@ -503,4 +504,59 @@ TEST(Checkpoint, AMissingObserverSectionIsRefusedByName) {
   } catch (const std::runtime_error& e) {
     EXPECT_EQ(std::string(e.what()), "checkpoint has no section 'moments.sum_v2'");
   }
+}
+
+namespace {
+/// An analysis code's own observer: the highest particle's height at each sample, with its own
+/// checkpoint section and run.h5 dataset (docs/engine.md, "Observers").
+class TopObserver final : public observe::Observer {
+ public:
+  void sample(const observe::SampleView& s) override {
+    double top = -1e300;
+    for (const Vec3& r : s.r) top = std::max(top, r.z);
+    top_.push_back(top);
+  }
+  void save(io::SectionWriter& w) const override { w.put("top.z", top_); }
+  void restore(const io::SectionReader& r, const observe::RestoreContext& c) override {
+    r.get("top.z", top_);
+    if (top_.size() != c.samples) throw std::runtime_error("top.z does not fit the samples");
+  }
+  void write(const io::H5Group& file) const override {
+    file.group("top").dataset("z", top_, {top_.size()}, "d", "the highest particle centre at each sample");
+  }
+  const std::vector<double>& z() const { return top_; }
+
+ private:
+  std::vector<double> top_;
+};
+}  // namespace
+
+TEST(Observers, AnAnalysisCodesOwnObserverIsSampledCheckpointedAndWritten) {
+  // Recorder::add_observer: sampled with the built-in ones, continued bit for bit across a
+  // checkpoint, written to run.h5 by write_outputs; the top is at least z_cm at every sample.
+  const Params p = default_config(std::vector<std::string>{"run.periods=20", "run.transient_periods=5"});
+  Simulation a(p);
+  observe::Recorder ra(p);
+  TopObserver& ta = ra.add_observer(std::make_unique<TopObserver>());
+  a.on_sample([&](const Simulation& s) { ra.sample(s); });
+  a.advance_to(0.5 * p.derived.t_end);
+  io::SectionWriter w;
+  a.save_state(w);
+  ra.save(w);
+  Simulation b(p);
+  observe::Recorder rb(p);
+  TopObserver& tb = rb.add_observer(std::make_unique<TopObserver>());
+  const io::SectionReader r(w.bytes().data(), w.bytes().size());
+  b.restore_state(r);
+  rb.restore(r);
+  b.on_sample([&](const Simulation& s) { rb.sample(s); });
+  a.run();
+  b.run();
+  ASSERT_EQ(ta.z().size(), ra.series().z_cm().size());
+  EXPECT_EQ(ta.z(), tb.z());
+  for (std::size_t k = 0; k < ta.z().size(); ++k) ASSERT_GE(ta.z()[k], ra.series().z_cm()[k]);
+  const fs::path dir = fs::path(LFO_BINARY_DIR) / "tests" / "own_observer";
+  fs::create_directories(dir);
+  io::write_outputs(dir, b, rb, 0.0, to_toml(p));
+  EXPECT_EQ(read_h5(dir / "run.h5", "/top/z"), tb.z());
 }

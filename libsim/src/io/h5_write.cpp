@@ -1,4 +1,4 @@
-#include "io/h5_write.hpp"
+#include "lfo/sim/io/h5_write.hpp"
 
 #include <stdexcept>
 

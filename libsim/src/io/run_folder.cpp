@@ -16,7 +16,7 @@
 #include "lfo/sim/io/files.hpp"
 #include "lfo/sim/io/sections.hpp"
 #include "lfo/sim/io/summary.hpp"
-#include "io/h5_write.hpp"
+#include "lfo/sim/io/h5_write.hpp"
 
 namespace lfo::sim::io {
 namespace {

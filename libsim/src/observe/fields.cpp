@@ -5,7 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "io/h5_write.hpp"
+#include "lfo/sim/io/h5_write.hpp"
 
 namespace lfo::sim::observe {
 

@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "io/h5_write.hpp"
+#include "lfo/sim/io/h5_write.hpp"
 #include "lfo/sim/simulation.hpp"
 
 namespace lfo::sim::observe {

@@ -6,7 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "io/h5_write.hpp"
+#include "lfo/sim/io/h5_write.hpp"
 #include "observe/slab.hpp"
 
 namespace lfo::sim::observe {

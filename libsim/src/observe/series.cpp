@@ -4,7 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "io/h5_write.hpp"
+#include "lfo/sim/io/h5_write.hpp"
 
 namespace lfo::sim::observe {
 

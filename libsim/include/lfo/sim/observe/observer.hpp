@@ -7,7 +7,8 @@
 //     refused, issue #12.7);
 //   * writes:   its datasets into run.h5 (write), in its own group or beside others in /series.
 // Adding a quantity is one new observer file and one line in Recorder's constructor
-// (docs/engine.md, "Observers: what it takes to add one").
+// (docs/engine.md, "Observers: what it takes to add one"); an analysis code adds its own with
+// Recorder::add_observer, without touching libsim.
 // Units: d, t_g, m = 1; lab frame unless said.
 #pragma once
 

@@ -48,6 +48,13 @@ class Recorder {
   /// The phase-classification observer (with output.phase), else null.
   const PhaseObserver* phase() const { return phase_; }
   const SnapshotObserver& snapshots() const { return *snapshots_; }
+  /// Adds an observer of the caller's (an analysis code's own quantity, written to run.h5 by
+  /// write_outputs and kept in checkpoints under its own section names). Add it before the first
+  /// sample, and in the same order to the recorder a checkpoint is restored into. Returns it.
+  template <class O>
+  O& add_observer(std::unique_ptr<O> o) {
+    return *add(std::move(o));
+  }
   std::int64_t samples() const { return static_cast<std::int64_t>(series_->samples()); }
 
   void save(io::SectionWriter& w) const;

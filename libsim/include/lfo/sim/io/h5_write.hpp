@@ -1,4 +1,4 @@
-// Writing run.h5 (libsim-internal): groups and datasets without modification times (the same run
+// Writing run.h5: groups and datasets without modification times (the same run
 // gives the same bytes), each non-empty dataset one chunk with HDF5's Fletcher-32 checksum
 // (issue #12.7), units and a description as attributes of every dataset. The observers write
 // their groups through it (observe/observer.hpp); every HDF5 status is checked (lfo/base/h5.hpp).
