@@ -315,7 +315,8 @@ void Simulation::step() {
       throw std::runtime_error("more than " + std::to_string(kZenoLimit) + " events at t = " + std::to_string(t) +
                                (!params_.engine.resting_guard ? ": a Zeno loop (engine.resting_guard is off: turn it on)"
                                 : jam ? ": a Zeno loop, likely a jammed row: side walls a whole number of diameters apart leave a "
-                                        "crystalline floor layer no play (e.g. box.lx = box.ly = 5.01 avoids it; docs/performance.md, \"a bed at rest\")"
+                                        "crystalline floor layer no play (a width off the whole number, e.g. box.lx = " +
+                                            std::to_string(std::lround(grid_.Lx)) + ".01, avoids it; docs/performance.md, \"a bed at rest\")"
                                       : ": a Zeno loop that the resting-contact guard (on) does not catch: a bed at rest? (report it)"));
     }
   } else {

@@ -280,5 +280,6 @@ TEST(EngineZeno, AJammedRowIsNamedInTheZenoMessage) {
     FAIL() << "a jammed row ran on";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("jammed row"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("box.lx = 5.01"), std::string::npos) << e.what();
   }
 }
