@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <random>
 #include <filesystem>
@@ -188,9 +189,11 @@ TEST(Observers, UniformGasGivesFlatProfiles) {
 }
 
 namespace {
-/// A run of `p` stopped halfway, with its checkpoint sections (engine, then recorder) in w.
+/// A run of `p` stopped halfway, with its checkpoint sections (engine, then recorder) in w;
+/// `setup` may add observers to the recorder first.
 struct Halfway {
-  explicit Halfway(const Params& p) : sim(p), rec(p) {
+  explicit Halfway(const Params& p, const std::function<void(observe::Recorder&)>& setup = {}) : sim(p), rec(p) {
+    if (setup) setup(rec);
     sim.on_sample([this](const Simulation& s) { rec.sample(s); });
     sim.advance_to(0.5 * p.derived.t_end);
     sim.save_state(w);
@@ -200,6 +203,15 @@ struct Halfway {
   observe::Recorder rec;
   io::SectionWriter w;
 };
+
+/// Restores checkpoint sections into a fresh engine and recorder (of the same config) and has
+/// the recorder sample the engine from there on.
+void resume_into(Simulation& sim, observe::Recorder& rec, const io::SectionWriter& w) {
+  const io::SectionReader r(w.bytes().data(), w.bytes().size());
+  sim.restore_state(r);
+  rec.restore(r);
+  sim.on_sample([&rec](const Simulation& s) { rec.sample(s); });
+}
 }  // namespace
 
 TEST(Checkpoint, RoundTripContinuesBitForBit) {
@@ -211,10 +223,7 @@ TEST(Checkpoint, RoundTripContinuesBitForBit) {
   const io::SectionWriter& w = h.w;
   Simulation b(p);
   observe::Recorder rb(p);
-  const io::SectionReader r(w.bytes().data(), w.bytes().size());
-  b.restore_state(r);
-  rb.restore(r);
-  b.on_sample([&](const Simulation& s) { rb.sample(s); });
+  resume_into(b, rb, w);
   a.run();
   b.run();
   EXPECT_EQ(a.statistics().events, b.statistics().events);
@@ -535,21 +544,15 @@ TEST(Observers, AnAnalysisCodesOwnObserverIsSampledCheckpointedAndWritten) {
   // Recorder::add_observer: sampled with the built-in ones, continued bit for bit across a
   // checkpoint, written to run.h5 by write_outputs; the top is at least z_cm at every sample.
   const Params p = default_config(std::vector<std::string>{"run.periods=20", "run.transient_periods=5"});
-  Simulation a(p);
-  observe::Recorder ra(p);
-  TopObserver& ta = ra.add_observer(std::make_unique<TopObserver>());
-  a.on_sample([&](const Simulation& s) { ra.sample(s); });
-  a.advance_to(0.5 * p.derived.t_end);
-  io::SectionWriter w;
-  a.save_state(w);
-  ra.save(w);
+  TopObserver* top = nullptr;
+  Halfway h(p, [&top](observe::Recorder& rec) { top = &rec.add_observer(std::make_unique<TopObserver>()); });
+  Simulation& a = h.sim;
+  observe::Recorder& ra = h.rec;
+  const TopObserver& ta = *top;
   Simulation b(p);
   observe::Recorder rb(p);
   TopObserver& tb = rb.add_observer(std::make_unique<TopObserver>());
-  const io::SectionReader r(w.bytes().data(), w.bytes().size());
-  b.restore_state(r);
-  rb.restore(r);
-  b.on_sample([&](const Simulation& s) { rb.sample(s); });
+  resume_into(b, rb, h.w);
   a.run();
   b.run();
   ASSERT_EQ(ta.z().size(), ra.series().z_cm().size());
