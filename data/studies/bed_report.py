@@ -59,7 +59,7 @@ def analyse(d):
         z = f["/series/z_cm"][()]
         zw = f["/series/wall_z"][()]
         sigma = f["/series/floor_stress"][()]
-        period, n, lx, ly, g = (float(f.attrs[k]) for k in ("period", "n", "lx", "ly", "g"))
+        period, n, lx, ly, g, amp = (float(f.attrs[k]) for k in ("period", "n", "lx", "ly", "g", "amplitude"))
     weight = n * g / (lx * ly)
     # sigma_k covers (t_{k-1}, t_k]: its phase is the interval's middle.
     tm = 0.5 * (t[1:] + t[:-1])
@@ -82,6 +82,7 @@ def analyse(d):
         length, first = min(best[0], BINS), best[1] % BINS
         flight = {"liftoff_phase": first / BINS, "landing_phase": ((first + length) % BINS) / BINS, "fraction": length / BINS}
     return {
+        "amplitude": amp,
         "events_per_period": s["events"] / s["sim_periods"],
         "periods_per_second": s["sim_periods"] / s["wall_seconds"],
         "mean_z_cm": s["mean_z_cm"],
@@ -98,23 +99,24 @@ def main():
     runs, base = sys.argv[1], sys.argv[2]
     rows = []
     for name in sorted(os.listdir(runs)):
-        m = re.fullmatch(r"G([0-9.]+)_tc([0-9.e+-]+)", name)
+        m = re.fullmatch(r"(?:A[0-9.]+_)?G([0-9.]+)_tc([0-9.e+-]+)", name)
         if not m or not os.path.exists(os.path.join(runs, name, "summary.json")):
             continue
         r = analyse(os.path.join(runs, name))
-        r.update(gamma=float(m.group(1)), tc=float(m.group(2)), ball=ball(float(m.group(1))))
+        r.update(gamma=float(m.group(1)), tc=float(m.group(2)))
+        r["ball"] = ball(r["gamma"], A=r["amplitude"])
         rows.append(r)
-    rows.sort(key=lambda r: (r["gamma"], -r["tc"]))
+    rows.sort(key=lambda r: (r["amplitude"], r["gamma"], -r["tc"]))
     json.dump({"runs": rows, "flight_threshold": FLIGHT, "phase_bins": BINS}, open(base + ".json", "w"), indent=1)
     with open(base + ".md", "w") as out:
-        out.write("| Γ | t_c | events/period | periods/s | ⟨z_cm⟩ | std z_cm | rise of z_cm − z_w | flight (phases) | ball: landing phase, max gap |\n")
-        out.write("|---|---|---|---|---|---|---|---|---|\n")
+        out.write("| A | Γ | t_c | events/period | periods/s | ⟨z_cm⟩ | std z_cm | rise of z_cm − z_w | flight (phases) | ball: landing phase, max gap |\n")
+        out.write("|---|---|---|---|---|---|---|---|---|---|\n")
         for r in rows:
             fl = r["flight"]
             fls = f"{fl['liftoff_phase']:.3f} → {fl['landing_phase']:.3f} ({fl['fraction']:.3f})" if fl else "none (on the floor)"
             b = r["ball"]
             bs = f"{b['landing_phase']:.3f}, {b['max_gap']:.3f} d" if b and b["landing_phase"] is not None else ("stays" if b is None else "no landing in 3 T")
-            out.write(f"| {r['gamma']:g} | {r['tc']:g} | {r['events_per_period']:.3g} | {r['periods_per_second']:.3g} | {r['mean_z_cm']:.3f} | "
+            out.write(f"| {r['amplitude']:g} | {r['gamma']:g} | {r['tc']:g} | {r['events_per_period']:.3g} | {r['periods_per_second']:.3g} | {r['mean_z_cm']:.3f} | "
                       f"{r['std_z_cm']:.3f} | {r['rise']:.3f} | {fls} | {bs} |\n")
     print(open(base + ".md").read())
 
