@@ -6,6 +6,7 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <numbers>
 #include <memory>
 #include <sstream>
 #include <csignal>
@@ -86,7 +87,8 @@ void print_derived(const Params& p) {
   const bool floor = p.box.z == lfo::sim::ZBoundary::open && p.gravity.g > 0;
   const bool moving = p.drive.shape != lfo::sim::DriveShape::none;
   if (floor && (!moving || d.gamma < 2.5)) {
-    const double lift_off = p.drive.shape == lfo::sim::DriveShape::biparabolic ? 1.2337005501361697 : 1.0;  // π²/8 or 1
+    // A resting ball leaves the floor above Γ = π²/8 (bi-parabolic) or 1 (sine): physics.md §2, validation.md T8.
+    const double lift_off = p.drive.shape == lfo::sim::DriveShape::biparabolic ? std::numbers::pi * std::numbers::pi / 8.0 : 1.0;
     std::cout << "#   note: " << (moving ? "Gamma = " + fmt(d.gamma) + " < 2.5" : std::string("no drive"))
               << ": a bed resting on the floor costs up to ~10/t_c events per particle and t_g (t_c = " << fmt(p.collision.t_c)
               << (moving && d.gamma < lift_off ? "; below Gamma = " + fmt(lift_off) + " it never leaves the floor" : std::string())

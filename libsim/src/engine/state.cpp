@@ -77,22 +77,6 @@ void statistics_fields(S& s, F&& f) {
   f("energy.guard_work", s.energy.guard_work), f("floor_impulse", s.floor_impulse), f("side_impulse", s.side_impulse);
   f("virial", s.virial);
 }
-
-/// One field of every record, as an array (a layout change of the records keeps the checkpoint).
-template <class R, class M>
-auto field(const std::vector<R>& records, M R::*member) {
-  std::vector<std::remove_cv_t<std::remove_reference_t<decltype(records[0].*member)>>> out;
-  out.reserve(records.size());
-  for (const R& x : records) out.push_back(x.*member);
-  return out;
-}
-template <class R, class M>
-void set_field(std::vector<R>& records, M R::*member, const std::vector<M>& values) {
-  if (values.size() != records.size())
-    throw std::runtime_error("checkpoint state is inconsistent: an array of " + std::to_string(values.size()) + " entries for " +
-                             std::to_string(records.size()) + " particles");
-  for (std::size_t i = 0; i < records.size(); ++i) records[i].*member = values[i];
-}
 }  // namespace
 
 void Simulation::save_state(io::SectionWriter& w) const {
@@ -102,19 +86,19 @@ void Simulation::save_state(io::SectionWriter& w) const {
   std::vector<std::uint64_t> by_type(stats_.events_by_type.begin(), stats_.events_by_type.end());
   w.put("engine.stats.events_by_type", by_type);
   statistics_fields(stats_, [&](const char* name, const auto& x) { w.put(std::string("engine.stats.") + name, x); });
-  w.put("engine.r", field(k_, &Kinematics::r)), w.put("engine.t", field(k_, &Kinematics::t));
-  w.put("engine.v", field(k_, &Kinematics::v)), w.put("engine.last_partner", field(k_, &Kinematics::last_partner));
-  w.put("engine.list_count", field(k_, &Kinematics::list_count));
+  w.put("engine.r", io::member_values(k_, &Kinematics::r)), w.put("engine.t", io::member_values(k_, &Kinematics::t));
+  w.put("engine.v", io::member_values(k_, &Kinematics::v)), w.put("engine.last_partner", io::member_values(k_, &Kinematics::last_partner));
+  w.put("engine.list_count", io::member_values(k_, &Kinematics::list_count));
   w.put("engine.ncoll", ncoll_), w.put("engine.t_last", t_last_), w.put("engine.w", w_);
   for (auto [name, ev] : {std::pair{"engine.event", &Book::ev}, std::pair{"engine.event2", &Book::ev2}}) {
-    const std::vector<ParticleEvent> e = field(book_, ev);
+    const std::vector<ParticleEvent> e = io::member_values(book_, ev);
     std::vector<std::uint8_t> type, face;
     for (const ParticleEvent& x : e) type.push_back(static_cast<std::uint8_t>(x.type)), face.push_back(x.face);
     w.put(std::string(name) + ".type", type), w.put(std::string(name) + ".face", face);
-    w.put(std::string(name) + ".partner", field(e, &ParticleEvent::partner));
-    w.put(std::string(name) + ".partner_ncoll", field(e, &ParticleEvent::partner_ncoll));
+    w.put(std::string(name) + ".partner", io::member_values(e, &ParticleEvent::partner));
+    w.put(std::string(name) + ".partner_ncoll", io::member_values(e, &ParticleEvent::partner_ncoll));
   }
-  w.put("engine.event2.time", field(book_, &Book::t2));
+  w.put("engine.event2.time", io::member_values(book_, &Book::t2));
   w.put("engine.id", id_), w.put("engine.slot_of", slot_of_), w.put("engine.list_centre", R_), w.put("engine.list", list_);
   w.put("engine.list_capacity", cap_);
   grid_.save(w);
@@ -135,7 +119,7 @@ void Simulation::restore_state(const io::SectionReader& r) {
   auto restore_field = [&](const char* name, auto member) {
     std::vector<std::remove_reference_t<decltype(k_[0].*member)>> v;
     r.get(name, v);
-    set_field(k_, member, v);
+    io::set_member_values(k_, member, v, name);
   };
   restore_field("engine.r", &Kinematics::r), restore_field("engine.t", &Kinematics::t), restore_field("engine.v", &Kinematics::v);
   restore_field("engine.last_partner", &Kinematics::last_partner), restore_field("engine.list_count", &Kinematics::list_count);
@@ -154,7 +138,7 @@ void Simulation::restore_state(const io::SectionReader& r) {
   }
   std::vector<double> t2;
   r.get("engine.event2.time", t2);
-  set_field(book_, &Book::t2, t2);
+  io::set_member_values(book_, &Book::t2, t2, "engine.event2.time");
   r.get("engine.id", id_), r.get("engine.slot_of", slot_of_), r.get("engine.list_centre", R_), r.get("engine.list", list_);
   r.get("engine.list_capacity", cap_);
   grid_.restore(r);

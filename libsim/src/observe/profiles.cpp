@@ -118,30 +118,25 @@ void Profile::add(double z, double vx, double vy, double vz, double Iw2, bool wi
   }
 }
 
+namespace {
+constexpr io::Member<ProfileBin, double> kProfileBinMembers[] = {
+    {".count", &ProfileBin::count}, {".volume", &ProfileBin::volume}, {".vx", &ProfileBin::vx}, {".vy", &ProfileBin::vy},
+    {".vz", &ProfileBin::vz},       {".v2", &ProfileBin::v2},         {".Iw2", &ProfileBin::Iw2}};
+}  // namespace
+
 void Profile::save(io::SectionWriter& w, const std::string& name) const {
   w.put(name + ".bin", bin_), w.put(name + ".origin", origin_), w.put(name + ".first", first_);
-  std::vector<double> c[7];
-  for (const ProfileBin& b : bins_)
-    c[0].push_back(b.count), c[1].push_back(b.volume), c[2].push_back(b.vx), c[3].push_back(b.vy), c[4].push_back(b.vz),
-        c[5].push_back(b.v2), c[6].push_back(b.Iw2);
-  const char* part[7] = {".count", ".volume", ".vx", ".vy", ".vz", ".v2", ".Iw2"};
-  for (int k = 0; k < 7; ++k) w.put(name + part[k], c[k]);
+  io::put_records(w, name, bins_, kProfileBinMembers);
 }
 
 void Profile::restore(const io::SectionReader& r, const std::string& name) {
   const double bin = bin_, origin = origin_;
   r.get(name + ".bin", bin_), r.get(name + ".origin", origin_), r.get(name + ".first", first_);
-  std::vector<double> c[7];
-  const char* part[7] = {".count", ".volume", ".vx", ".vy", ".vz", ".v2", ".Iw2"};
-  for (int k = 0; k < 7; ++k) r.get(name + part[k], c[k]);
-  bool ok = true;
-  for (int k = 1; k < 7; ++k) ok = ok && c[k].size() == c[0].size();
+  bins_ = io::get_records(r, name, kProfileBinMembers);
   // A checkpoint's profile must be the one this config builds (issue #12.7: forged state).
-  if (!ok || c[0].size() > (std::size_t{1} << 20) || bin_ != bin || origin_ != origin || first_ < -(std::int64_t{1} << 40) ||
+  if (bins_.size() > (std::size_t{1} << 20) || bin_ != bin || origin_ != origin || first_ < -(std::int64_t{1} << 40) ||
       first_ > (std::int64_t{1} << 40))
     throw std::runtime_error("checkpoint state is inconsistent: a profile's binning differs from the config's");
-  bins_.resize(c[0].size());
-  for (std::size_t i = 0; i < bins_.size(); ++i) bins_[i] = ProfileBin{c[0][i], c[1][i], c[2][i], c[3][i], c[4][i], c[5][i], c[6][i]};
 }
 
 ProfilesObserver::ProfilesObserver(const Params& p)

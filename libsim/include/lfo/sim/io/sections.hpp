@@ -105,4 +105,48 @@ class SectionReader {
   std::map<std::string, Entry> sections_;
 };
 
+/// One member of every record, as an array (the checkpoint holds arrays, not C++ records).
+template <class R, class M>
+std::vector<M> member_values(const std::vector<R>& records, M R::*member) {
+  std::vector<M> out;
+  out.reserve(records.size());
+  for (const R& x : records) out.push_back(x.*member);
+  return out;
+}
+
+/// Sets one member of every record from an array of the same length; throws otherwise.
+template <class R, class M>
+void set_member_values(std::vector<R>& records, M R::*member, const std::vector<M>& values, const std::string& what) {
+  if (values.size() != records.size())
+    throw std::runtime_error("checkpoint state is inconsistent: " + what + " holds " + std::to_string(values.size()) + " entries for " +
+                             std::to_string(records.size()));
+  for (std::size_t i = 0; i < records.size(); ++i) records[i].*member = values[i];
+}
+
+/// A member of a record type and the suffix of its section.
+template <class R, class M>
+struct Member {
+  const char* suffix;
+  M R::*ptr;
+};
+
+/// Records as one section per member, NAME + suffix (a record's layout is not the format).
+template <class R, class M, std::size_t K>
+void put_records(SectionWriter& w, const std::string& name, const std::vector<R>& records, const Member<R, M> (&members)[K]) {
+  for (const Member<R, M>& m : members) w.put(name + m.suffix, member_values(records, m.ptr));
+}
+
+/// The records put_records wrote; every member's section must hold as many entries as the first.
+template <class R, class M, std::size_t K>
+std::vector<R> get_records(const SectionReader& r, const std::string& name, const Member<R, M> (&members)[K]) {
+  std::vector<R> records;
+  for (const Member<R, M>& m : members) {
+    std::vector<M> v;
+    r.get(name + m.suffix, v);
+    if (&m == members) records.resize(v.size());
+    set_member_values(records, m.ptr, v, name + m.suffix);
+  }
+  return records;
+}
+
 }  // namespace lfo::sim::io
