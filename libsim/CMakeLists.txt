@@ -13,6 +13,7 @@ add_library(lfo_sim
   src/engine/diagnostics.cpp
   src/engine/neighbour_lists.cpp
   src/engine/state.cpp
+  src/engine/riding.cpp
   src/lattice.cpp
   src/params.cpp
   src/pair_kernel.cpp

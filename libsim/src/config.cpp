@@ -527,6 +527,9 @@ Params parse_config(std::string_view toml_text, std::span<const std::string> ove
   p.engine.neighbours = r.choice("engine.neighbours", NeighbourSearch::lists, kNeighbours);
   p.engine.neighbour_shell = r.number("engine.neighbour_shell");
   p.engine.check_invariants = r.boolean("engine.check_invariants", EngineParams{}.check_invariants);
+  p.engine.riding = r.boolean("engine.riding");
+  p.engine.ride_speed = r.number("engine.ride_speed");
+  p.engine.ride_gap = r.number("engine.ride_gap");
 
   try {
     resolve(p);  // converts periods to t_g and checks the cross-key constraints
@@ -610,6 +613,9 @@ void visit_config(const Params& p, const ConfigVisitor& f) {
   f("engine", "neighbours", str(p.engine.neighbours));
   f("engine", "neighbour_shell", p.engine.neighbour_shell);
   f("engine", "check_invariants", p.engine.check_invariants);
+  f("engine", "riding", p.engine.riding);
+  f("engine", "ride_speed", p.engine.ride_speed);
+  f("engine", "ride_gap", p.engine.ride_gap);
 }
 
 std::string ensemble_key(const Params& p) {

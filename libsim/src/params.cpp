@@ -64,6 +64,8 @@ void resolve(Params& p) {
     if (g != 0.0) fail("box.z = \"periodic\" needs gravity.g = 0 (got " + num(g) + "); it is for bulk tests");
     if (p.drive.shape != DriveShape::none) fail("box.z = \"periodic\" needs drive.shape = \"none\"; it is for bulk tests");
   }
+  if (p.engine.riding && p.engine.neighbours != NeighbourSearch::lists)
+    fail("engine.riding = true needs engine.neighbours = \"lists\" (riders are hidden from the neighbour lists' pair kernel)");
   // Cells must be at least one diameter (cells) or one neighbour-list diameter (lists) wide.
   const double cell = p.engine.neighbours == NeighbourSearch::lists ? std::max(p.engine.cell_size, 1.0 + p.engine.neighbour_shell)
                                                                      : p.engine.cell_size;

@@ -27,6 +27,8 @@ std::string_view to_string(EventType t) {
     case EventType::segment: return "segment";
     case EventType::sample: return "sample";
     case EventType::invalid: return "invalid";
+    case EventType::release: return "release";
+    case EventType::ride_recheck: return "ride_recheck";
     case EventType::count: break;
   }
   return "?";
@@ -72,12 +74,19 @@ void Simulation::init(const ParticleStates& state, double t0) {
   for (std::uint32_t i = 0; i < n; ++i) id_[i] = slot_of_[i] = i;
   now_ = t0;
   segment_ = drive_.moving() ? drive_.segment_index(t0) : 0;
+  riding_on_ = p.engine.riding && lists_ && has_floor_;
+  riding_.assign(n, 0);
+  ride_.assign(n, Vec3{});
+  n_riders_ = 0;
+  ride_book_t_ = t0;
   cell_setup();
 
   stats_ = Statistics{};
   stats_.energy.initial = total_energy();
   calendar_.reset(static_cast<std::uint32_t>(n) + kGlobalSlots);
   if (drive_.shape() == DriveShape::biparabolic) calendar_.set(kSegmentSlot, drive_.segment_start(segment_ + 1));
+  // The sine floor has no segment events: with riding, its slot holds the riders' release times.
+  if (drive_.shape() == DriveShape::sine && riding_on_) calendar_.set(kSegmentSlot, next_release_time(t0));
   sample_k_ = 0;
   const double t_first = p.derived.transient;
   while (sample_k_ < p.derived.samples && t_first + static_cast<double>(sample_k_) * p.derived.sample_interval < t0)
@@ -122,8 +131,12 @@ void Simulation::cell_setup() {
 // ---------------------------------------------------------------------------------------------
 // Views
 // ---------------------------------------------------------------------------------------------
-Vec3 Simulation::pos_at(std::uint32_t n) const { return flight_position(k_[n].r, k_[n].v, now_ - k_[n].t, g_); }
-Vec3 Simulation::vel_at(std::uint32_t n) const { return flight_velocity(k_[n].v, now_ - k_[n].t, g_); }
+Vec3 Simulation::pos_at(std::uint32_t n) const {
+  return is_rider(n) ? rider_position(n, now_) : flight_position(k_[n].r, k_[n].v, now_ - k_[n].t, g_);
+}
+Vec3 Simulation::vel_at(std::uint32_t n) const {
+  return is_rider(n) ? Vec3{0.0, 0.0, drive_.at(now_).v} : flight_velocity(k_[n].v, now_ - k_[n].t, g_);
+}
 
 WallState Simulation::wall() const {
   if (drive_.shape() == DriveShape::biparabolic) return drive_.in_segment(segment_, now_ - drive_.segment_start(segment_));
@@ -217,9 +230,27 @@ void Simulation::predict(std::uint32_t i) {
     }
   }
 
+  // Riders (engine.riding) are hidden from the pair kernel: each rider neighbour is searched here,
+  // up to the earliest event so far (so the runner-up is then unknown).
+  bool runner_up_known = true;
+  if (n_riders_ > 0) {
+    const std::uint32_t* list = &list_[static_cast<std::size_t>(i) * cap_];
+    for (std::uint32_t k = 0, n = k_[i].list_count; k < n; ++k) {
+      const std::uint32_t j = list[k] & kIndexMask;
+      if (!riding_[j]) continue;
+      const double* s = &image_[4 * static_cast<std::size_t>(list[k] >> kImageShift)];
+      const Vec3 rider{ride_[j].x + s[0], ride_[j].y + s[1], ride_[j].z + s[2]};
+      const RiderContact c = predict_rider_contact(drive_, now_, ri, vi, g_, rider, best, eps_v_);
+      stats_.ride_iterations += static_cast<std::uint64_t>(c.iterations);
+      runner_up_known = false;
+      if (c.exhausted) offer(c.tau, {EventType::ride_recheck, 0, -1, 0});
+      else if (c.tau < kNever) offer(c.tau, pair_event(j));
+    }
+  }
+
   book_[i].ev = ev;
   book_[i].ev2 = ev2;
-  book_[i].t2 = now_ + second;
+  book_[i].t2 = runner_up_known ? now_ + second : std::numeric_limits<double>::quiet_NaN();
   calendar_.set(i + kGlobalSlots, now_ + best);
 }
 
@@ -232,7 +263,7 @@ void Simulation::repredict_invalid(std::uint32_t i) {
   calendar_.prefetch(i + kGlobalSlots);
   const ParticleEvent second = book_[i].ev2;
   const double t2 = book_[i].t2;
-  const bool known = lists_ && !std::isnan(t2) &&
+  const bool known = lists_ && !std::isnan(t2) && !is_rider(static_cast<std::uint32_t>(book_[i].ev.partner)) &&
                      (second.type != EventType::pair || ncoll_[second.partner] == second.partner_ncoll);
   if (!known) {
     predict(i);
@@ -326,9 +357,13 @@ void Simulation::step() {
   ++stats_.events;
 
   if (slot < kGlobalSlots) {
-    const EventType type = slot == kSegmentSlot ? EventType::segment : EventType::sample;
+    // The segment slot holds the sine floor's release times with riding (it has no segments).
+    const EventType type = slot == kSampleSlot ? EventType::sample
+                           : drive_.shape() == DriveShape::sine ? EventType::release
+                                                                : EventType::segment;
     ++stats_.events_by_type[static_cast<std::size_t>(type)];
-    if (slot == kSegmentSlot) process_segment();
+    if (type == EventType::segment) process_segment();
+    else if (type == EventType::release) process_release();
     else process_sample();
     return;
   }
@@ -350,6 +385,7 @@ void Simulation::step() {
     case EventType::neighbour_list: process_neighbour_list(i); break;
     case EventType::invalid: repredict_invalid(i); break;
     case EventType::floor_recheck:
+    case EventType::ride_recheck:
     case EventType::none:
       predict(i);
       break;
@@ -373,6 +409,11 @@ void Simulation::record_contact(std::uint32_t i, const Impulse& imp) {
 
 void Simulation::process_pair(std::uint32_t i) {
   const std::uint32_t j = static_cast<std::uint32_t>(book_[i].ev.partner);
+  if (is_rider(j)) {
+    advance_particle(i);
+    process_rider_contact(i, j);
+    return;
+  }
   if (lists_) {
     // Both particles re-predict below: start loading their lists and j's neighbours now, so
     // that these cache misses overlap with the collision and with i's prediction.
@@ -385,6 +426,10 @@ void Simulation::process_pair(std::uint32_t i) {
   }
   advance_particle(i);
   advance_particle(j);
+  collide_free_pair(i, j, false);
+}
+
+void Simulation::collide_free_pair(std::uint32_t i, std::uint32_t j, bool predict_j_on_miss) {
   const Vec3 rij{min_image(k_[i].r.x - k_[j].r.x, grid_.px, grid_.Lx), min_image(k_[i].r.y - k_[j].r.y, grid_.py, grid_.Ly),
                  min_image(k_[i].r.z - k_[j].r.z, grid_.pz, grid_.Lz)};
   const double dist = norm(rij);
@@ -398,6 +443,7 @@ void Simulation::process_pair(std::uint32_t i) {
     // Receding at the actual positions (round-off at a grazing contact): no impulse.
     ++stats_.pair_misses;
     predict(i);
+    if (predict_j_on_miss) predict(j);
     return;
   }
   k_[i].v = si.v, w_[i] = si.w;
@@ -432,6 +478,10 @@ void Simulation::process_wall(std::uint32_t i, std::uint8_t face) {
     ++(floor ? stats_.floor_collisions : stats_.side_wall_collisions);
     if (elastic) ++stats_.tc_elastic;
   }
+  record_contact(i, imp);
+  k_[i].last_partner = floor ? kFloorPartner : kWallPartner - face;
+  // Riding (physics.md §3.7): at rest on the floor, the particle rides with it from here.
+  if (floor && try_ride(i)) return;
   if (floor && params_.engine.resting_guard) {
     // Resting-contact guard (collide.hpp): leave with at least u_min relative to the floor.
     const double u_min = resting_guard_speed(g_, w.a, params_.wall_collision.t_c);
@@ -444,8 +494,6 @@ void Simulation::process_wall(std::uint32_t i, std::uint8_t face) {
       ++stats_.resting_guard;
     }
   }
-  record_contact(i, imp);
-  k_[i].last_partner = floor ? kFloorPartner : kWallPartner - face;
   predict(i);
 }
 
@@ -462,12 +510,14 @@ void Simulation::process_segment() {
   // prediction for the new segment when it is earlier than their current event.
   ++segment_;
   calendar_.set(kSegmentSlot, drive_.segment_start(segment_ + 1));
+  // Riders leave where the floor starts to fall away faster than g (a_w = −α < −g).
+  if (n_riders_ > 0 && (segment_ & 1) == 0 && drive_.alpha() > g_) release_riders();
   for (std::int32_t z = 0; z <= std::min(floor_rows_, grid_.nz - 1); ++z)
     for (std::int32_t y = 0; y < grid_.ny; ++y)
       for (std::int32_t x = 0; x < grid_.nx; ++x)
         for (std::int32_t j = grid_.head[grid_.index(x, y, z)]; j >= 0; j = grid_.next[j]) {
           const auto i = static_cast<std::uint32_t>(j);
-          if (!floor_candidate(i)) continue;
+          if (!floor_candidate(i) || is_rider(i)) continue;
           const double tau_i = now_ - k_[i].t;
           const double tau = predict_floor(i, flight_position(k_[i].r, k_[i].v, tau_i, g_), flight_velocity(k_[i].v, tau_i, g_), kNever);
           const double t_floor = now_ + tau, t_best = calendar_.time(i + kGlobalSlots);

@@ -210,8 +210,12 @@ std::uint64_t state_hash(const Simulation& sim) {
     const Vec3 r = sim.position(i), v = sim.velocity(i), w = sim.angular_velocity(i);
     bytes(&r, sizeof r), bytes(&v, sizeof v), bytes(&w, sizeof w);
   }
-  const Statistics& s = sim.statistics();
-  bytes(s.events_by_type.data(), sizeof s.events_by_type);
+  // The counts of the event types these runs know (riding's, added since, stay zero and are left
+  // out, so that the recorded values hold).
+  const Statistics s = sim.statistics();
+  constexpr std::size_t known = static_cast<std::size_t>(EventType::release);
+  bytes(s.events_by_type.data(), known * sizeof s.events_by_type[0]);
+  for (std::size_t k = known; k < kEventTypes; ++k) EXPECT_EQ(s.events_by_type[k], 0u) << to_string(static_cast<EventType>(k));
   return h;
 }
 }  // namespace

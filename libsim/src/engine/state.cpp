@@ -41,6 +41,8 @@ void Simulation::reorder() {
   permute(w_);
   permute(book_);
   permute(id_);
+  permute(riding_);
+  permute(ride_);
   grid_.permute(order);
   for (std::uint32_t k = 0; k < n; ++k) {
     if (k_[k].last_partner >= 0) k_[k].last_partner = newidx[k_[k].last_partner];
@@ -103,6 +105,12 @@ void Simulation::save_state(io::SectionWriter& w) const {
   w.put("engine.list_capacity", cap_);
   grid_.save(w);
   w.put("engine.calendar", calendar_.times());
+  if (riding_on_) {
+    // Riding (engine.riding): sections of its own, so that runs without it keep their checkpoints.
+    w.put("engine.riding", riding_), w.put("engine.ride", ride_), w.put("engine.ride_book_time", ride_book_t_);
+    w.put("engine.stats.rides", stats_.rides), w.put("engine.stats.ride_wakes", stats_.ride_wakes);
+    w.put("engine.stats.ride_absorbed", stats_.ride_absorbed), w.put("engine.stats.ride_iterations", stats_.ride_iterations);
+  }
 }
 
 void Simulation::restore_state(const io::SectionReader& r) {
@@ -113,7 +121,10 @@ void Simulation::restore_state(const io::SectionReader& r) {
   r.get("engine.zeno_time", zeno_time_), r.get("engine.zeno_count", zeno_count_), r.get("engine.next_reorder", next_reorder_);
   std::vector<std::uint64_t> by_type;
   r.get("engine.stats.events_by_type", by_type);
-  if (by_type.size() != kEventTypes) throw std::runtime_error("checkpoint state is inconsistent: the event counts by type");
+  // (Older checkpoints count fewer types: the event types added since start at zero.)
+  if (by_type.size() > kEventTypes || by_type.size() < static_cast<std::size_t>(EventType::release))
+    throw std::runtime_error("checkpoint state is inconsistent: the event counts by type");
+  stats_.events_by_type.fill(0);
   std::copy(by_type.begin(), by_type.end(), stats_.events_by_type.begin());
   statistics_fields(stats_, [&](const char* name, auto& x) { r.get(std::string("engine.stats.") + name, x); });
   auto restore_field = [&](const char* name, auto member) {
@@ -142,6 +153,13 @@ void Simulation::restore_state(const io::SectionReader& r) {
   r.get("engine.id", id_), r.get("engine.slot_of", slot_of_), r.get("engine.list_centre", R_), r.get("engine.list", list_);
   r.get("engine.list_capacity", cap_);
   grid_.restore(r);
+  if (riding_on_) {
+    r.get("engine.riding", riding_), r.get("engine.ride", ride_), r.get("engine.ride_book_time", ride_book_t_);
+    r.get("engine.stats.rides", stats_.rides), r.get("engine.stats.ride_wakes", stats_.ride_wakes);
+    r.get("engine.stats.ride_absorbed", stats_.ride_absorbed), r.get("engine.stats.ride_iterations", stats_.ride_iterations);
+    if (riding_.size() != n || ride_.size() != n) throw std::runtime_error("checkpoint state is inconsistent: the riders' arrays");
+    n_riders_ = static_cast<std::uint32_t>(std::count_if(riding_.begin(), riding_.end(), [](std::uint8_t x) { return x != 0; }));
+  }
   std::vector<double> times;
   r.get("engine.calendar", times);
   const std::size_t slots = k_.size() + kGlobalSlots;
@@ -170,8 +188,18 @@ void Simulation::validate_restored(const std::vector<double>& times) const {
     bad("the neighbour lists' sizes");
   const auto particle = [n](std::int64_t j) { return j >= 0 && static_cast<std::size_t>(j) < n; };
   std::vector<char> seen(n, 0);
+  if (!(ride_book_t_ <= now_) || !std::isfinite(ride_book_t_)) bad("the riders' booking time");
   for (std::size_t i = 0; i < n; ++i) {
-    const Kinematics& k = k_[i];
+    if (riding_[i] > 1) bad("particle " + std::to_string(i) + "'s riding flag");
+    // A rider's record is hidden (a NaN position); its state is its offset from the floor.
+    const bool rider = riding_[i] != 0;
+    Kinematics k = k_[i];
+    if (rider) {
+      for (double x : {ride_[i].x, ride_[i].y, ride_[i].z})
+        if (!std::isfinite(x)) bad("a non-finite rider offset of particle " + std::to_string(i));
+      if (ride_[i].z < kRadius - 1e-6) bad("particle " + std::to_string(i) + " rides below the floor");
+      k.r = rider_position(static_cast<std::uint32_t>(i), now_);
+    }
     for (double x : {k.r.x, k.r.y, k.r.z, k.v.x, k.v.y, k.v.z, k.t, w_[i].x, w_[i].y, w_[i].z})
       if (!std::isfinite(x)) bad("a non-finite position, velocity, spin or time of particle " + std::to_string(i));
     if (k.t > now_ || !(t_last_[i] <= now_)) bad("particle " + std::to_string(i) + " has a time after the clock");
@@ -211,7 +239,7 @@ void Simulation::validate_restored(const std::vector<double>& times) const {
 
 std::size_t Simulation::memory_bytes() const {
   auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
-  return bytes(k_) + bytes(ncoll_) + bytes(t_last_) + bytes(w_) + bytes(book_) + bytes(R_) + bytes(list_) + grid_.memory_bytes() +
+  return bytes(k_) + bytes(ncoll_) + bytes(t_last_) + bytes(w_) + bytes(book_) + bytes(R_) + bytes(list_) + bytes(riding_) + bytes(ride_) + grid_.memory_bytes() +
          calendar_.memory_bytes();
 }
 

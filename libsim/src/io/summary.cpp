@@ -8,7 +8,7 @@ nlohmann::json finite_or_null(double x) { return std::isfinite(x) ? nlohmann::js
 }  // namespace
 
 nlohmann::json summary_json(const Simulation& sim, const observe::Recorder& rec, double wall_seconds) {
-  const Statistics& s = sim.statistics();
+  const Statistics s = sim.statistics();
   const observe::MomentsObserver& m = rec.moments();
   const Params& p = sim.params();
   const double n = static_cast<double>(sim.size());
@@ -59,6 +59,9 @@ nlohmann::json summary_json(const Simulation& sim, const observe::Recorder& rec,
   j["sliding_fraction"] = finite_or_null(coll > 0 ? static_cast<double>(s.sliding) / coll : NAN);
   j["guards"] = {{"resting_contact", s.resting_guard}, {"recollision", s.recollision_guard}, {"pair_misses", s.pair_misses}};
   j["sine_floor_iterations"] = s.sine_iterations;
+  if (p.engine.riding)
+    j["riding"] = {{"rides", s.rides}, {"wakes", s.ride_wakes}, {"gentle_strikes", s.ride_absorbed},
+                   {"search_steps", s.ride_iterations}, {"riders_at_end", sim.riders()}};
 
   const double e_now = sim.total_energy();
   const EnergyBudget& e = s.energy;

@@ -30,7 +30,8 @@ void Recorder::sample(const Simulation& sim) {
     const double cycles = t / period_;
     strobe = std::fabs(cycles - std::floor(cycles) - 0.25) < 1e-6;
   }
-  const SampleView view{t, sim.wall(), r_, v_, w_, zsum / static_cast<double>(n), strobe, sim.statistics()};
+  const Statistics stats = sim.statistics();
+  const SampleView view{t, sim.wall(), r_, v_, w_, zsum / static_cast<double>(n), strobe, stats};
   for (const auto& o : observers_) o->sample(view);
 }
 

@@ -59,7 +59,7 @@ inline double predict_pair(const Vec3& r_ij, const Vec3& v_ij, double sigma2 = 1
   const __m128d hit = _mm_and_pd(_mm_cmplt_sd(B, zero), _mm_cmpgt_sd(D, zero));
   return _mm_cvtsd_f64(_mm_or_pd(_mm_and_pd(hit, tau), _mm_andnot_pd(hit, _mm_set_sd(kNever))));
 #else
-  if (b >= 0.0 || disc <= 0.0) return kNever;
+  if (!(b < 0.0) || !(disc > 0.0)) return kNever;  // (a NaN, a hidden rider's record: no hit)
   return nonneg(c / (-b + std::sqrt(disc)));
 #endif
 }
@@ -117,6 +117,30 @@ struct SineFloorResult {
 };
 SineFloorResult predict_floor_sine(const Drive& drive, double t0, double z, double vz, double radius, double g,
                                    double horizon);
+
+/// A free sphere against a rider (engine.riding, physics.md §3.7) [PROPOSAL]: a sphere carried by
+/// the floor, at (x, y, z_w(t) + z'). Their relative acceleration −(g + a_w(t)) ẑ is not constant
+/// (the sine floor) or changes at segment starts (bi-parabolic), so the contact is found by
+/// conservative advancement on the gap h(τ) = |r(τ)| − 1, as for the sine floor (§3.4): h'' ≥ −M
+/// with M = g + max |a_w| (the centripetal part of h'' is never negative), so h cannot fall below
+/// −1e-12 d before the first root of h + h' δ − (M/2) δ² = −1e-12. A contact is reported where
+/// h ≤ 1e-10 d and the pair approaches (h' < −eps_v), or touches without approaching while h''
+/// < 0 (a resting contact, which the engine turns into riding or a guard kick). `ri`, `vi`: the
+/// free sphere at t0; `rider`: x, y and z' of the rider, shifted by the periodic image.
+/// Returns τ, or kNever when none before `horizon`; `exhausted` when the step cap ended the
+/// search at τ (the caller searches again from there).
+struct RiderContact {
+  double tau = kNever;
+  int iterations = 0;
+  bool exhausted = false;
+};
+RiderContact predict_rider_contact(const Drive& drive, double t0, const Vec3& ri, const Vec3& vi, double g, const Vec3& rider,
+                                   double horizon, double eps_v);
+
+/// A rider's list renewal (engine.riding): the first time τ at which the floor, and with it every
+/// rider, may have moved h (= shell/2) from where it was at t0, by conservative advancement on
+/// |z_w(t0 + τ) − z_w(t0)| with |a_w| ≤ max |a_w| (early is harmless, late is not). No drive: never.
+double rider_renewal_time(const Drive& drive, double t0, double h);
 
 /// Neighbour-list renewal (engine.neighbours = "lists"; physics.md §9.2) [PROPOSAL]: the first time
 /// τ ≥ 0 at which the displacement d(τ) = d0 + v τ − (g τ²/2) ẑ from the list centre can reach h

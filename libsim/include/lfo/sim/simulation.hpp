@@ -42,6 +42,8 @@ enum class EventType : std::uint8_t {
   segment,        ///< global: start of a bi-parabolic half-period segment
   sample,         ///< global: a sample time
   invalid,        ///< a popped pair event whose partner collided since the prediction
+  release,        ///< global (sine floor, engine.riding): the floor starts to fall away faster than g; every rider leaves
+  ride_recheck,   ///< engine.riding: a free particle's search against a rider ran out of steps; search again
   count
 };
 inline constexpr std::size_t kEventTypes = static_cast<std::size_t>(EventType::count);
@@ -69,6 +71,10 @@ struct Statistics {
   std::uint64_t resting_guard = 0;     ///< physics.md §3.3 resting-contact guard firings
   std::uint64_t recollision_guard = 0; ///< physics.md §3.1 re-collision guard rejections
   std::uint64_t sine_iterations = 0;   ///< conservative-advancement steps of the sine floor search
+  // Riding (engine.riding; physics.md §3.7): particles that started to ride, riders woken by a
+  // strike or by the floor falling away, gentle strikes met by a rider as part of the floor (also
+  // counted in pair_collisions), and the conservative-advancement steps of free–rider searches.
+  std::uint64_t rides = 0, ride_wakes = 0, ride_absorbed = 0, ride_iterations = 0;
   double max_overlap = 0.0;            ///< largest overlap seen at a collision [d]
   EnergyBudget energy;
   /// Vertical momentum the walls gave the particles since t = 0 [m d/t_g]: the floor's (its
@@ -101,7 +107,12 @@ class Simulation {
   std::size_t size() const { return k_.size(); }
   const Params& params() const { return params_; }
   const Drive& drive() const { return drive_; }
-  const Statistics& statistics() const { return stats_; }
+  /// The counters and sums since t = 0, at time(): the floor's work on the riders and the
+  /// momentum it gives them are booked when a particle starts or stops riding and added here for
+  /// the time since, so that they do not depend on how a run is sliced.
+  Statistics statistics() const;
+  /// Particles riding with the floor now (engine.riding).
+  std::uint32_t riders() const { return n_riders_; }
 
   // Read-only view at time() of particle i (its index in the initial state): positions
   // extrapolated by free flight, stored state untouched.
@@ -171,6 +182,29 @@ class Simulation {
   void grow_list_capacity();
   void process_segment();
   void process_sample();
+  /// Renews i's neighbour list about a list centre at r (lists mode); afterwards candidates_ holds
+  /// the new entries and old_list_ the old ones.
+  void renew_list(std::uint32_t i, const Vec3& r);
+  void collide_free_pair(std::uint32_t i, std::uint32_t j, bool predict_j_on_miss);
+
+  // Riding (engine.riding; engine/riding.cpp, physics.md §3.7) [PROPOSAL].
+  bool is_rider(std::uint32_t i) const { return riding_on_ && riding_[i] != 0; }
+  /// A rider's position at t: its floor-frame offset carried by the floor.
+  Vec3 rider_position(std::uint32_t i, double t) const {
+    return Vec3{ride_[i].x, ride_[i].y, drive_.at(t).z + ride_[i].z};
+  }
+  bool try_ride(std::uint32_t i);
+  bool supported(std::uint32_t i) const;
+  void start_riding(std::uint32_t i);
+  void wake(std::uint32_t i);
+  void release_riders();
+  void process_release();
+  double next_release_time(double t) const;
+  void predict_rider(std::uint32_t i);
+  void process_rider_contact(std::uint32_t i, std::uint32_t j);
+  void book_riders();
+  /// The floor's work on the riders and the momentum it gave them since the last booking.
+  void pending_riding(double& work, double& impulse) const;
   void record_contact(std::uint32_t i, const Impulse& imp);
   void check_particle(std::uint32_t i) const;
   void validate_restored(const std::vector<double>& times) const;
@@ -253,6 +287,14 @@ class Simulation {
   // Cells (indexed by list centres in "lists" mode, by current positions in "cells" mode).
   engine::CellGrid grid_;
   std::int32_t floor_rows_ = 0;  ///< rows 0..floor_rows_ can reach the floor
+
+  // Riding: a rider's kinematic record is hidden from the pair kernel (a NaN position, which no
+  // contact test passes); its state is a flag and its x, y and floor-frame height z' = z − z_w.
+  bool riding_on_ = false;
+  std::vector<std::uint8_t> riding_;
+  std::vector<Vec3> ride_;
+  std::uint32_t n_riders_ = 0;
+  double ride_book_t_ = 0.0;  ///< time up to which the floor's work on the riders is booked
 
   Calendar calendar_;
   double now_ = 0.0;
