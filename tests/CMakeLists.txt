@@ -82,6 +82,7 @@ lfo_add_test(test_sim_collide SOURCES sim/test_collide.cpp LIBS lfo::sim)
 lfo_add_test(test_sim_cell_grid SOURCES sim/test_cell_grid.cpp LIBS lfo::sim)
 lfo_add_test(test_sim_engine SOURCES sim/test_engine.cpp LIBS lfo::sim)
 lfo_add_test(test_sim_observe SOURCES sim/test_observe.cpp LIBS lfo::sim HDF5::HDF5)
+lfo_add_test(test_sim_riding SOURCES sim/test_riding.cpp LIBS lfo::sim)
 
 # Long physics validations (validation.md T4–T11): ctest -L validation; docs/validation.md.
 lfo_add_test(test_validation_bulk SOURCES validation/test_bulk.cpp LIBS lfo::sim LABELS validation)
