@@ -480,7 +480,7 @@ void Simulation::process_wall(std::uint32_t i, std::uint8_t face) {
   }
   record_contact(i, imp);
   k_[i].last_partner = floor ? kFloorPartner : kWallPartner - face;
-  // Riding (physics.md §3.7): at rest on the floor, the particle rides with it from here.
+  // Riding (docs/engine.md, "Riding"): at rest on the floor, the particle rides with it from here.
   if (floor && try_ride(i)) return;
   if (floor && params_.engine.resting_guard) {
     // Resting-contact guard (collide.hpp): leave with at least u_min relative to the floor.

@@ -1,4 +1,4 @@
-// Riding (engine.riding; physics.md §3.7, docs/engine.md "Riding"): the free–rider contact search
+// Riding (engine.riding; docs/engine.md, "Riding"): the free–rider contact search
 // against a brute-force scan, a settling bed that comes to rest in a bounded number of events,
 // the energy and momentum books with riders, a checkpoint with riders resumed bit for bit, and
 // a ball that lifts off exactly where the floor starts to fall away faster than g.

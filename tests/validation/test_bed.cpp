@@ -1,6 +1,6 @@
 // A bouncing bed (issue #12 item 1; docs/performance.md "The bed against t_c"): the built-in
 // column (N = 300, 5 × 5, F = 12) on the bi-parabolic floor at A = 1, Γ = 2, against the completely
-// inelastic ball on the same floor and against the TC model's t_c. The floor stress σ_b
+// inelastic ball on the same floor, against the TC model's t_c and with riding. The floor stress σ_b
 // (observe/floor_stress.hpp) folded over the drive phase shows the bed's flight: the phases in
 // which the floor carries less than 2% of the weight.
 #include <gtest/gtest.h>
@@ -23,11 +23,11 @@ struct Bed {
   double mean_z = 0, liftoff = NAN, landing = NAN, rise = 0, events_per_period = 0;
 };
 
-Bed bouncing_bed(double tc) {
+Bed bouncing_bed(double tc, bool riding = false) {
   const std::string t = fmt(tc, 3);
   const Params p = default_config(std::vector<std::string>{"drive.strength=2.0", "collision.tc=" + t, "wall_collision.tc=" + t,
                                                            "run.periods=30", "run.transient_periods=10", "run.sample_interval=0.01",
-                                                           "output.phase=false"});
+                                                           "output.phase=false", riding ? "engine.riding=true" : "engine.riding=false"});
   Simulation sim(p);
   observe::Recorder rec(p);
   sim.on_sample([&rec](const Simulation& s) { rec.sample(s); });
@@ -82,12 +82,13 @@ std::pair<double, double> inelastic_ball(double gamma) {
 TEST(ValidationBed, BouncingBedAgainstTheInelasticBallAndTc) {
   const auto [ball_landing, ball_top] = inelastic_ball(2.0);
   EXPECT_NEAR(ball_landing, 0.889, 0.001);  // data/results/bed-tc.md
-  const Bed a = bouncing_bed(1e-3), b = bouncing_bed(1e-4);
-  for (const auto& [tc, bed] : {std::pair{1e-3, a}, std::pair{1e-4, b}})
-    figure("bed", "Gamma=2 t_c=" + fmt(tc, 2) + " <z_cm>=" + fmt(bed.mean_z, 4) + " rise=" + fmt(bed.rise, 4) + " flight " +
+  // And riding (engine.riding, docs/engine.md "Riding") at the default t_c = 1e-6: the same bed.
+  const Bed a = bouncing_bed(1e-3), b = bouncing_bed(1e-4), c = bouncing_bed(1e-6, true);
+  for (const auto& [name, bed] : {std::pair{"t_c=1e-3", a}, std::pair{"t_c=1e-4", b}, std::pair{"t_c=1e-6 riding", c}})
+    figure("bed", std::string("Gamma=2 ") + name + " <z_cm>=" + fmt(bed.mean_z, 4) + " rise=" + fmt(bed.rise, 4) + " flight " +
                       fmt(bed.liftoff, 3) + " -> " + fmt(bed.landing, 3) + " events/period=" + fmt(bed.events_per_period, 3) +
                       " (ball: lands at " + fmt(ball_landing, 4) + ", rises " + fmt(ball_top, 4) + ")");
-  for (const Bed& bed : {a, b}) {
+  for (const Bed& bed : {a, b, c}) {
     // The floor falls away faster than g from phase 0: the bed leaves within 0.1 T (the layers
     // still arriving from the last landing smear it; measured 0.06-0.08 T for t_c = 1e-3 … 1e-6).
     EXPECT_LE(bed.liftoff, 0.1);
@@ -103,4 +104,8 @@ TEST(ValidationBed, BouncingBedAgainstTheInelasticBallAndTc) {
   // periods; 30 periods of one run scatter by ~2%), the rise within 5% (measured 1.6%).
   EXPECT_NEAR(a.mean_z / b.mean_z, 1.0, 0.04);
   EXPECT_NEAR(a.rise / b.rise, 1.0, 0.05);
+  // Riding gives the same bed within the same tolerances (measured over 40 periods after 20: its
+  // ⟨z_cm⟩ 1.7% below the bed without riding at t_c = 1e-6, docs/performance.md "Riding").
+  EXPECT_NEAR(c.mean_z / b.mean_z, 1.0, 0.04);
+  EXPECT_NEAR(c.rise / b.rise, 1.0, 0.05);
 }

@@ -124,7 +124,7 @@ void Simulation::build_list(std::uint32_t i) {
 
 void Simulation::process_neighbour_list(std::uint32_t i) {
   if (is_rider(i)) {
-    // A rider's list follows the floor (physics.md §3.7): free particles new to it have not
+    // A rider's list follows the floor (docs/engine.md, "Riding"): free particles new to it have not
     // searched against it yet.
     renew_list(i, rider_position(i, now_));
     auto contains = [](const std::vector<std::uint32_t>& l, std::uint32_t e) { return std::find(l.begin(), l.end(), e) != l.end(); };

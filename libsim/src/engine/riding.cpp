@@ -1,4 +1,4 @@
-// Riding (engine.riding; physics.md §3.7) [PROPOSAL]: a particle at rest on the floor, or on
+// Riding (engine.riding; docs/engine.md, "Riding") [PROPOSAL]: a particle at rest on the floor, or on
 // particles that ride, rides with the floor — no events of its own but its list renewals — until
 // the floor starts to fall away faster than g (every rider leaves at once, as a resting
 // hard-sphere bed does) or a free particle strikes it at engine.ride_speed or more. A gentler

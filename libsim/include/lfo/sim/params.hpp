@@ -138,7 +138,7 @@ struct EngineParams {
   bool check_invariants = false;
 #endif
   double neighbour_shell = 0.6;  ///< shell δ of the neighbour lists [d] (tuned with bench/bench_engine)
-  /// Riding (physics.md §3.7) [PROPOSAL]: a particle at rest on the floor, or on particles that
+  /// Riding (docs/engine.md, "Riding") [PROPOSAL]: a particle at rest on the floor, or on particles that
   /// ride, rides with the floor until the floor falls away faster than g or a particle strikes
   /// it at ride_speed or more; a bed at rest then costs no events (docs/engine.md, "Riding").
   bool riding = false;

@@ -118,7 +118,7 @@ struct SineFloorResult {
 SineFloorResult predict_floor_sine(const Drive& drive, double t0, double z, double vz, double radius, double g,
                                    double horizon);
 
-/// A free sphere against a rider (engine.riding, physics.md §3.7) [PROPOSAL]: a sphere carried by
+/// A free sphere against a rider (engine.riding; docs/engine.md, "Riding") [PROPOSAL]: a sphere carried by
 /// the floor, at (x, y, z_w(t) + z'). Their relative acceleration −(g + a_w(t)) ẑ is not constant
 /// (the sine floor) or changes at segment starts (bi-parabolic), so the contact is found by
 /// conservative advancement on the gap h(τ) = |r(τ)| − 1, as for the sine floor (§3.4): h'' ≥ −M

@@ -71,7 +71,7 @@ struct Statistics {
   std::uint64_t resting_guard = 0;     ///< physics.md §3.3 resting-contact guard firings
   std::uint64_t recollision_guard = 0; ///< physics.md §3.1 re-collision guard rejections
   std::uint64_t sine_iterations = 0;   ///< conservative-advancement steps of the sine floor search
-  // Riding (engine.riding; physics.md §3.7): particles that started to ride, riders woken by a
+  // Riding (engine.riding; docs/engine.md, "Riding"): particles that started to ride, riders woken by a
   // strike or by the floor falling away, gentle strikes met by a rider as part of the floor (also
   // counted in pair_collisions), and the conservative-advancement steps of free–rider searches.
   std::uint64_t rides = 0, ride_wakes = 0, ride_absorbed = 0, ride_iterations = 0;
@@ -187,7 +187,7 @@ class Simulation {
   void renew_list(std::uint32_t i, const Vec3& r);
   void collide_free_pair(std::uint32_t i, std::uint32_t j, bool predict_j_on_miss);
 
-  // Riding (engine.riding; engine/riding.cpp, physics.md §3.7) [PROPOSAL].
+  // Riding (engine.riding; engine/riding.cpp, docs/engine.md "Riding") [PROPOSAL].
   bool is_rider(std::uint32_t i) const { return riding_on_ && riding_[i] != 0; }
   /// A rider's position at t: its floor-frame offset carried by the floor.
   Vec3 rider_position(std::uint32_t i, double t) const {
