@@ -109,3 +109,45 @@ TEST(ValidationBed, BouncingBedAgainstTheInelasticBallAndTc) {
   EXPECT_NEAR(c.mean_z / b.mean_z, 1.0, 0.04);
   EXPECT_NEAR(c.rise / b.rise, 1.0, 0.05);
 }
+
+TEST(ValidationBed, ASettledBedPacksBetweenLooseAndClosePacking) {
+  // A bed at rest (issue #12 item 1), which without riding costs ~10/t_c events per particle and
+  // t_g for good: N = 500 rough spheres (the defaults: e = 0.95, β0 = 0.95, μ = 0.1) dropped from
+  // the lattice onto the fixed floor of a 10.01 × 10.01 box (off the whole number: a crystalline
+  // floor row would jam), with riding. Every particle rides by t = 40 (measured: by t ≈ 20, after
+  // 1.3·10⁷ events), and the packing fraction between z = 1 and 3 (above the ordered floor layer,
+  // below the loose top) lies between random loose packing, 0.55 (the limit of high friction,
+  // Onoda & Liniger, PRL 64, 2727 (1990)), and random close packing, 0.64 (frictionless, Scott &
+  // Kilgour, J. Phys. D 2, 863 (1969)): measured 0.609, as low friction and inelastic settling
+  // lead one to expect (a bed frozen too early, or riders perched, would fall below 0.55).
+  const Params p = parse_config(R"(
+[box]
+lx = 10.01
+ly = 10.01
+[particles]
+n = 500
+[drive]
+shape = "none"
+[run]
+duration = 40
+sample_interval = 1
+[engine]
+riding = true
+)",
+                                {}, "validation");
+  Simulation sim(p);
+  sim.run();
+  double in_slab = 0, z_cm = 0;
+  for (std::size_t i = 0; i < sim.size(); ++i) {
+    const double z = sim.position(i).z;
+    in_slab += z >= 1.0 && z < 3.0;
+    z_cm += z / static_cast<double>(sim.size());
+  }
+  const double phi = in_slab * std::numbers::pi / 6.0 / (p.box.lx * p.box.ly * 2.0);
+  figure("bed", "settled N=500 bed: riders=" + std::to_string(sim.riders()) + " events=" + std::to_string(sim.statistics().events) +
+                    " phi(1<=z<3)=" + fmt(phi, 4) + " <z>=" + fmt(z_cm, 4));
+  EXPECT_EQ(sim.riders(), sim.size());
+  EXPECT_GT(phi, 0.55);
+  EXPECT_LT(phi, 0.64);
+  EXPECT_LT(sim.statistics().max_overlap, 1e-9);
+}
