@@ -4,7 +4,7 @@
 # bi-parabolic floor) at A = 1 and 4, Γ = 1.1 … 16, 20 periods after 10. Riding off is run from
 # Γ = 1.5 up (below, the bed never leaves the floor and costs ~10/t_c events per particle and t_g:
 # data/results/bed-tc.md measured 1.8·10⁷ events per period at Γ = 1.1 and t_c = 1e-3). A run not
-# done within CAP seconds is stopped (its .err says so). Each setting also runs its transient alone
+# done within CAP seconds is stopped (its .err says so; it is not retried). Each setting also runs its transient alone
 # (folder suffix _head: 10 periods and a window of 0.1), so that the report can give the cost of
 # the 20 periods after the settling. data/studies/riding_report.py reads it.
 #   bash data/studies/riding_cost.sh LFO_SIM OUT [JOBS=2] [CAP=600]
@@ -18,7 +18,8 @@ run() {  # run A GAMMA RIDING [head]
   local d="$OUT/A$1_G$2_$3${4:+_head}" S periods=20
   S=$(awk "BEGIN{print $1 * $2}")
   [ -n "${4:-}" ] && periods=0.1
-  [ -f "$d/summary.json" ] && return 0
+  # Done, or stopped at the cap before (not retried).
+  { [ -f "$d/summary.json" ] || grep -qs "interrupted" "$d.err"; } && return 0
   timeout -s TERM "$CAP" "$SIM" run --force --quiet --out "$d" --set drive.amplitude="$1" --set drive.strength="$S" \
     --set engine.riding="$3" --set run.periods=$periods --set run.transient_periods=10 --set run.sample_interval=0.05 \
     --set run.checkpoint_interval=0 --set output.phase=false 2>"$d.err" || echo "A=$1 G=$2 riding=$3 ${4:-}: $(cat "$d.err")"
