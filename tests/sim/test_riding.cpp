@@ -120,10 +120,11 @@ TEST(Riding, AnUndrivenColumnComesToRestInBoundedEvents) {
   Simulation sim(p);
   sim.advance_to(40.0);
   const Statistics s = sim.statistics();
-  // Every particle rides by t = 40 (measured: all 50 by t ≈ 16), after ~1.2·10⁵ events; without
-  // riding the TC model's ~10/t_c per particle and t_g would be ~10⁹ by then. 10⁶ leaves room.
+  // Every particle rides by t = 40 (measured: all 50 by t ≈ 17), after 7.3·10⁵ events; without
+  // riding the TC model's ~10/t_c per particle and t_g would be ~10⁹ by then (or the jammed row
+  // stops it at t ≈ 21). 3·10⁶ leaves room for another rounding history.
   EXPECT_EQ(sim.riders(), sim.size());
-  EXPECT_LT(s.events, 1'000'000u);
+  EXPECT_LT(s.events, 3'000'000u);
   EXPECT_LT(s.max_overlap, 1e-9);
   // At rest: the next 20 t_g cost only the samples.
   sim.advance_to(60.0);

@@ -223,12 +223,13 @@ void Simulation::process_rider_contact(std::uint32_t i, std::uint32_t j) {
     collide_free_pair(i, j, true);
     return;
   }
-  // A gentle strike: the rider, held by its supports, meets i as part of the floor. Always
-  // inelastic: the TC model's elastic window guards against a collapse that here ends in riding
-  // or in the guard below, and would let a particle caged by riders without play bounce between
-  // them for ever at one instant (their contacts all come at once).
+  // A gentle strike: the rider, held by its supports, meets i as part of the floor, with the TC
+  // model as between free particles (inelastic strikes would let a particle sliding over riders
+  // collapse onto them, to be caught by the guard below at ~1/t_c kicks per t_g: measured 1.5x
+  // the events at A = 4, Γ = 8). A particle caged without play, whose contacts would recur at one
+  // instant for ever, rides instead (below).
   const double tc = params_.collision.t_c;
-  const bool elastic = false;
+  const bool elastic = tc_elastic(now_, t_last_[i], tc) || tc_elastic(now_, t_last_[j], tc);
   SphereVelocity si{k_[i].v, w_[i]};
   const Impulse imp = collide_wall(si, n, v_floor, kRadius, pair_law_, elastic, params_.collision.tc_tangential);
   stats_.max_overlap = std::max(stats_.max_overlap, 1.0 - dist);
