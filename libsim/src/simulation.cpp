@@ -448,6 +448,7 @@ void Simulation::collide_free_pair(std::uint32_t i, std::uint32_t j, bool predic
   }
   k_[i].v = si.v, w_[i] = si.w;
   k_[j].v = sj.v, w_[j] = sj.w;
+  const double ti = t_last_[i], tj = t_last_[j];  // (their previous collisions, for the caged rule)
   record_contact(i, imp);
   record_contact(j, Impulse{});  // its dissipation is the pair's, counted once
   k_[i].last_partner = static_cast<std::int32_t>(j);
@@ -456,8 +457,10 @@ void Simulation::collide_free_pair(std::uint32_t i, std::uint32_t j, bool predic
   if (elastic) ++stats_.tc_elastic;
   stats_.max_overlap = std::max(stats_.max_overlap, 1.0 - dist);
   stats_.virial += dot(rij, imp.dp);
-  predict(i);
-  predict(j);
+  // Riding: a slow particle held without play against a rider rides (engine/riding.cpp).
+  const bool i_rides = caged_ride(i, ti), j_rides = caged_ride(j, tj);
+  if (!i_rides) predict(i);
+  if (!j_rides) predict(j);
 }
 
 void Simulation::process_wall(std::uint32_t i, std::uint8_t face) {
@@ -478,10 +481,12 @@ void Simulation::process_wall(std::uint32_t i, std::uint8_t face) {
     ++(floor ? stats_.floor_collisions : stats_.side_wall_collisions);
     if (elastic) ++stats_.tc_elastic;
   }
+  const double t_prev = t_last_[i];
   record_contact(i, imp);
   k_[i].last_partner = floor ? kFloorPartner : kWallPartner - face;
-  // Riding (docs/engine.md, "Riding"): at rest on the floor, the particle rides with it from here.
-  if (floor && try_ride(i)) return;
+  // Riding (docs/engine.md, "Riding"): at rest on the floor, the particle rides with it from here;
+  // held without play between a side wall and a rider, too.
+  if (floor ? try_ride(i) : caged_ride(i, t_prev)) return;
   if (floor && params_.engine.resting_guard) {
     // Resting-contact guard (collide.hpp): leave with at least u_min relative to the floor.
     const double u_min = resting_guard_speed(g_, w.a, params_.wall_collision.t_c);

@@ -103,6 +103,24 @@ bool Simulation::try_ride(std::uint32_t i) {
   return true;
 }
 
+bool Simulation::caged_ride(std::uint32_t i, double t_prev) {
+  if (n_riders_ == 0 || t_prev != now_ || !(g_ + wall().a > 0.0)) return false;
+  const double v_floor = drive_.at(now_).v, gap = params_.engine.ride_gap;
+  if (norm2(k_[i].v - Vec3{0.0, 0.0, v_floor}) >= params_.engine.ride_speed * params_.engine.ride_speed) return false;
+  const std::uint32_t* list = &list_[static_cast<std::size_t>(i) * cap_];
+  for (std::uint32_t k = 0, n = k_[i].list_count; k < n; ++k) {
+    const std::uint32_t j = list[k] & kIndexMask;
+    if (!riding_[j]) continue;
+    const Vec3 rj = rider_position(j, now_), ri = k_[i].r;
+    const Vec3 d{min_image(ri.x - rj.x, grid_.px, grid_.Lx), min_image(ri.y - rj.y, grid_.py, grid_.Ly), ri.z - rj.z};
+    if (norm(d) - 1.0 < gap) {
+      start_riding(i);
+      return true;
+    }
+  }
+  return false;
+}
+
 bool Simulation::supported(std::uint32_t i) const {
   // The contacts within ride_gap: the floor, riders, side walls (normals into the particle).
   const double gap = params_.engine.ride_gap;

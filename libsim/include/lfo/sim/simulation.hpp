@@ -194,6 +194,10 @@ class Simulation {
     return Vec3{ride_[i].x, ride_[i].y, drive_.at(t).z + ride_[i].z};
   }
   bool try_ride(std::uint32_t i);
+  /// After a collision of i at now whose previous collision came at `t_prev`: if that was now too
+  /// and i is slow and touches a rider, it is held without play (its contacts would recur at this
+  /// instant for ever) and rides. Returns whether it does.
+  bool caged_ride(std::uint32_t i, double t_prev);
   bool supported(std::uint32_t i) const;
   void start_riding(std::uint32_t i);
   void wake(std::uint32_t i);
