@@ -11,7 +11,7 @@ expect_exit(ok 0 "" check)
 expect_command(0 "below Gamma = 1.233701 it never leaves the floor; engine.riding = true bounds that" FALSE ${LFO_SIM} check --set drive.strength=1.2)
 expect_command(0 "with engine.riding it rides with the floor" FALSE ${LFO_SIM} check --set drive.strength=1.2 --set engine.riding=true)
 expect_command(0 "engine.riding = true cuts it" FALSE ${LFO_SIM} check --set drive.strength=1.5)
-expect_command(0 "engine.riding does not help a bed that flies" FALSE ${LFO_SIM} check --set drive.strength=2)
+expect_command(0 "collision.tc = 1e-4 costs 2-16x fewer events" FALSE ${LFO_SIM} check --set drive.strength=2)
 # Riding needs neighbour lists: refused with cells, naming both keys.
 expect_exit(riding_cells 2 "engine.riding = true needs engine.neighbours = \"lists\"" check --set engine.riding=true --set engine.neighbours=cells)
 expect_command(0 "" FALSE ${LFO_SIM} check)

@@ -90,19 +90,19 @@ void print_derived(const Params& p) {
     // A resting ball leaves the floor above Γ = π²/8 (bi-parabolic) or 1 (sine): physics.md §2, validation.md T8.
     const double lift_off = p.drive.shape == lfo::sim::DriveShape::biparabolic ? std::numbers::pi * std::numbers::pi / 8.0 : 1.0;
     const bool at_rest = !moving || d.gamma < lift_off;
-    // Riding bounds a bed at rest and one that rests most of each cycle; from Γ = 2 on it changes
-    // the cost by 0.4-2x either way (docs/performance.md, "Riding").
+    // Riding bounds a bed at rest and cuts one that rests most of each cycle; from Γ = 2 on it
+    // changes the cost by 0.66-2.3x (docs/performance.md, "Riding").
     const bool riding_helps = !moving || d.gamma < 2.0;
     std::cout << "#   note: " << (moving ? "Gamma = " + fmt(d.gamma) + " < 2.5" : std::string("no drive"));
     if (p.engine.riding && riding_helps)
       std::cout << ": with engine.riding it rides with the floor while at rest (a bed at rest then costs only its list renewals, "
-                   "Gamma = 1.5 25-64x fewer events; docs/performance.md, \"Riding\")\n";
+                   "Gamma = 1.5 35-48x fewer events; docs/performance.md, \"Riding\")\n";
     else
       std::cout << ": a bed resting on the floor costs up to ~10/t_c events per particle and t_g (t_c = " << fmt(p.collision.t_c)
                 << (moving && at_rest ? "; below Gamma = " + fmt(lift_off) + " it never leaves the floor" : std::string())
                 << (at_rest        ? "; engine.riding = true bounds that"
-                    : riding_helps ? "; engine.riding = true cuts it (25-64x at Gamma = 1.5)"
-                                   : "; collision.tc = 1e-4 costs 2-16x fewer events, engine.riding does not help a bed that flies")
+                    : riding_helps ? "; engine.riding = true cuts it (35-48x at Gamma = 1.5)"
+                                   : "; collision.tc = 1e-4 costs 2-16x fewer events, engine.riding = true 1.5-1.7x fewer at Gamma = 2")
                 << "; docs/performance.md, \"a bed at rest\")\n";
   }
   std::cout << "#   run: transient " << fmt(d.transient) << " t_g, window " << fmt(d.duration) << " t_g (end at "
