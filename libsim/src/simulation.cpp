@@ -233,7 +233,7 @@ void Simulation::predict(std::uint32_t i) {
   // Riders (engine.riding) are hidden from the pair kernel: each rider neighbour is searched here,
   // up to the earliest event so far (so the runner-up is then unknown).
   bool runner_up_known = true;
-  if (n_riders_ > 0) {
+  if (n_riders_ > 0) [[unlikely]] {
     const std::uint32_t* list = &list_[static_cast<std::size_t>(i) * cap_];
     for (std::uint32_t k = 0, n = k_[i].list_count; k < n; ++k) {
       const std::uint32_t j = list[k] & kIndexMask;
@@ -409,7 +409,7 @@ void Simulation::record_contact(std::uint32_t i, const Impulse& imp) {
 
 void Simulation::process_pair(std::uint32_t i) {
   const std::uint32_t j = static_cast<std::uint32_t>(book_[i].ev.partner);
-  if (is_rider(j)) {
+  if (is_rider(j)) [[unlikely]] {
     advance_particle(i);
     process_rider_contact(i, j);
     return;
@@ -458,7 +458,7 @@ void Simulation::collide_free_pair(std::uint32_t i, std::uint32_t j, bool predic
   stats_.max_overlap = std::max(stats_.max_overlap, 1.0 - dist);
   stats_.virial += dot(rij, imp.dp);
   // Riding: a slow particle held without play against a rider rides (engine/riding.cpp).
-  const bool i_rides = caged_ride(i, ti), j_rides = caged_ride(j, tj);
+  const bool i_rides = n_riders_ > 0 && caged_ride(i, ti), j_rides = n_riders_ > 0 && caged_ride(j, tj);
   if (!i_rides) predict(i);
   if (!j_rides) predict(j);
 }
@@ -486,7 +486,7 @@ void Simulation::process_wall(std::uint32_t i, std::uint8_t face) {
   k_[i].last_partner = floor ? kFloorPartner : kWallPartner - face;
   // Riding (docs/engine.md, "Riding"): at rest on the floor, the particle rides with it from here;
   // held without play between a side wall and a rider, too.
-  if (floor ? try_ride(i) : caged_ride(i, t_prev)) return;
+  if (riding_on_ && (floor ? try_ride(i) : n_riders_ > 0 && caged_ride(i, t_prev))) return;
   if (floor && params_.engine.resting_guard) {
     // Resting-contact guard (collide.hpp): leave with at least u_min relative to the floor.
     const double u_min = resting_guard_speed(g_, w.a, params_.wall_collision.t_c);
