@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <numbers>
 #include <random>
 #include <string>
@@ -120,7 +121,7 @@ TEST(Riding, AnUndrivenColumnComesToRestInBoundedEvents) {
   Simulation sim(p);
   sim.advance_to(40.0);
   const Statistics s = sim.statistics();
-  // Every particle rides by t = 40 (measured: all 50 by t ≈ 17), after 7.3·10⁵ events; without
+  // Every particle rides by t = 40 (measured: all 50 by t ≈ 17), after 4.0·10⁵ events; without
   // riding the TC model's ~10/t_c per particle and t_g would be ~10⁹ by then (or the jammed row
   // stops it at t ≈ 21). 3·10⁶ leaves room for another rounding history.
   EXPECT_EQ(sim.riders(), sim.size());
@@ -139,6 +140,8 @@ TEST(Riding, AnUndrivenColumnComesToRestInBoundedEvents) {
   double z = 0.0;
   for (std::size_t i = 0; i < sim.size(); ++i) z += sim.position(i).z;
   z /= static_cast<double>(sim.size());
+  std::printf("[figure] riding: undriven 5x5 column, all %u riding after %llu events, <z> = %.4f\n", sim.riders(),
+              static_cast<unsigned long long>(s.events), z);
   EXPECT_GT(z, 0.85);
   EXPECT_LT(z, 1.2);
 }

@@ -104,7 +104,7 @@ TEST(ValidationBed, BouncingBedAgainstTheInelasticBallAndTc) {
   // periods; 30 periods of one run scatter by ~2%), the rise within 5% (measured 1.6%).
   EXPECT_NEAR(a.mean_z / b.mean_z, 1.0, 0.04);
   EXPECT_NEAR(a.rise / b.rise, 1.0, 0.05);
-  // Riding gives the same bed within the same tolerances (measured: ⟨z_cm⟩ 0.2% and the rise 1.6%
+  // Riding gives the same bed within the same tolerances (measured: ⟨z_cm⟩ 0.3% and the rise 1.8%
   // from t_c = 1e-4's; docs/performance.md "Riding").
   EXPECT_NEAR(c.mean_z / b.mean_z, 1.0, 0.04);
   EXPECT_NEAR(c.rise / b.rise, 1.0, 0.05);
@@ -115,10 +115,10 @@ TEST(ValidationBed, ASettledBedPacksBetweenLooseAndClosePacking) {
   // t_g for good: N = 500 rough spheres (the defaults: e = 0.95, β0 = 0.95, μ = 0.1) dropped from
   // the lattice onto the fixed floor of a 10.01 × 10.01 box (off the whole number: a crystalline
   // floor row would jam), with riding. Every particle rides by t = 40 (measured: by t ≈ 20, after
-  // 1.7·10⁷ events), and the packing fraction between z = 1 and 3 (above the ordered floor layer,
+  // 1.8·10⁷ events), and the packing fraction between z = 1 and 3 (above the ordered floor layer,
   // below the loose top) lies between random loose packing, 0.55 (the limit of high friction,
   // Onoda & Liniger, PRL 64, 2727 (1990)), and random close packing, 0.64 (frictionless, Scott &
-  // Kilgour, J. Phys. D 2, 863 (1969)): measured 0.611, as low friction and inelastic settling
+  // Kilgour, J. Phys. D 2, 863 (1969)): measured 0.609, as low friction and inelastic settling
   // lead one to expect (a bed frozen too early, or riders perched, would fall below 0.55).
   const Params p = parse_config(R"(
 [box]
