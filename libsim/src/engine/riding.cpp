@@ -10,7 +10,6 @@
 // gives them, Δv_w + g Δt per rider, are booked whenever the number of riders changes, and added
 // for the time since in statistics(): no booking depends on how a run is sliced.
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <limits>
 #include <vector>
