@@ -618,17 +618,20 @@ void visit_config(const Params& p, const ConfigVisitor& f) {
   f("engine", "ride_gap", p.engine.ride_gap);
 }
 
-std::string ensemble_key(const Params& p) {
-  Params q = p;
-  q.init.seed = 0;
-  return lfo::base::hex16(lfo::base::fnv1a(to_toml(q)));
+namespace {
+/// Keys added since the ensemble key was first defined whose value, when it is this, leaves a
+/// run what it was before they existed (the same bits): the key leaves them out then, so that an
+/// ensemble keeps its key across versions (engine.riding off is the engine without riding).
+bool neutral_since_added(const Params& p, std::string_view sec, std::string_view key) {
+  return sec == "engine" && !p.engine.riding && (key == "riding" || key == "ride_speed" || key == "ride_gap");
 }
 
-std::string to_toml(const Params& p) {
+std::string toml_text(const Params& p, bool skip_neutral) {
   std::ostringstream os;
   os << "# lfo resolved configuration: every key with the value used; runnable as it is.\n";
   std::string current;
   visit_config(p, [&](std::string_view sec, std::string_view key, const ConfigValue& v) {
+    if (skip_neutral && neutral_since_added(p, sec, key)) return;
     if (sec != current) {
       os << (current.empty() ? "" : "\n") << "[" << sec << "]\n";
       current = sec;
@@ -651,6 +654,15 @@ std::string to_toml(const Params& p) {
   });
   return os.str();
 }
+}  // namespace
+
+std::string ensemble_key(const Params& p) {
+  Params q = p;
+  q.init.seed = 0;
+  return lfo::base::hex16(lfo::base::fnv1a(toml_text(q, true)));
+}
+
+std::string to_toml(const Params& p) { return toml_text(p, false); }
 
 nlohmann::json to_json(const Params& p) {
   nlohmann::json j = nlohmann::json::object();

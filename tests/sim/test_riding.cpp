@@ -7,12 +7,16 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <numbers>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "lfo/base/hash.hpp"
 #include "lfo/sim/config.hpp"
+#include "lfo/sim/io/run_folder.hpp"
+#include "lfo/sim/observe/recorder.hpp"
 #include "lfo/sim/io/sections.hpp"
 #include "lfo/sim/predict.hpp"
 #include "lfo/sim/simulation.hpp"
@@ -236,4 +240,62 @@ riding = true
   EXPECT_GT(rides, 10u);
   EXPECT_GT(leaves, 10u);
   EXPECT_EQ(sim.statistics().ride_wakes, sim.statistics().rides - sim.riders()) << "every wake-up here is a lift-off";
+}
+
+namespace {
+/// A resolved config as an lfo before riding wrote it: without engine.riding, ride_speed and ride_gap.
+std::string without_riding_keys(const std::string& toml) {
+  std::string out, line;
+  for (std::size_t a = 0, b; a < toml.size(); a = b + 1) {
+    b = toml.find('\n', a);
+    if (b == std::string::npos) b = toml.size();
+    line = toml.substr(a, b - a);
+    if (line.rfind("riding = ", 0) == 0 || line.rfind("ride_speed = ", 0) == 0 || line.rfind("ride_gap = ", 0) == 0) continue;
+    out += line + "\n";
+  }
+  return out;
+}
+}  // namespace
+
+TEST(RidingCompatibility, RidingOffKeepsTheEnsembleKeyOfRunsBeforeIt) {
+  // Adding the riding keys must not split an ensemble that earlier runs began: with riding off,
+  // the key is that of the resolved config without them (what lfo hashed before riding existed);
+  // with riding on, the runs are another ensemble.
+  const Params off = default_config();
+  const std::string old_text = without_riding_keys(to_toml([&] {
+    Params q = off;
+    q.init.seed = 0;
+    return q;
+  }()));
+  ASSERT_EQ(old_text.find("ride"), std::string::npos);
+  EXPECT_EQ(ensemble_key(off), lfo::base::hex16(lfo::base::fnv1a(old_text)));
+  EXPECT_NE(ensemble_key(default_config(std::vector<std::string>{"engine.riding=true"})), ensemble_key(off));
+  EXPECT_NE(ensemble_key(default_config(std::vector<std::string>{"engine.riding=true", "engine.ride_speed=0.001"})),
+            ensemble_key(default_config(std::vector<std::string>{"engine.riding=true"})));
+}
+
+TEST(RidingCompatibility, ACheckpointOfAnEarlierLfoResumes) {
+  // A checkpoint whose stored config lacks the riding keys (an lfo before riding) resumes under
+  // the config.toml this lfo writes, which has them at their defaults; another config is refused.
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "lfo_riding_compat";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const Params p = default_config(std::vector<std::string>{"run.periods=4", "run.transient_periods=0"});
+  const std::string text = to_toml(p);
+  Simulation a(p);
+  observe::Recorder ra(p);
+  a.on_sample([&ra](const Simulation& s) { ra.sample(s); });
+  a.advance_to(0.5 * p.derived.t_end);
+  io::write_checkpoint(dir, a, ra, 0.0, without_riding_keys(text));
+  Simulation b(p);
+  observe::Recorder rb(p);
+  EXPECT_NO_THROW(io::read_checkpoint(dir, b, rb, text));
+  b.on_sample([&rb](const Simulation& s) { rb.sample(s); });
+  a.run(), b.run();
+  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a.position(i), b.position(i)) << i;
+  const Params q = default_config(std::vector<std::string>{"run.periods=4", "run.transient_periods=0", "drive.strength=300"});
+  Simulation c(q);
+  observe::Recorder rc(q);
+  EXPECT_THROW(io::read_checkpoint(dir, c, rc, to_toml(q)), io::CheckpointError);
+  std::filesystem::remove_all(dir);
 }

@@ -236,7 +236,16 @@ double read_checkpoint(const std::filesystem::path& dir, Simulation& sim, observ
     std::string stored;
     double wall = 0;
     r.get("config", stored);
-    if (stored != config_toml)
+    // The same text, or the same parameters: a checkpoint of an earlier lfo lacks the keys added
+    // since, which its config then takes at their defaults (engine.riding = false).
+    auto same_params = [&] {
+      try {
+        return parse_config(stored, {}, "checkpoint") == parse_config(config_toml, {}, "config");
+      } catch (const std::exception&) {
+        return false;
+      }
+    };
+    if (stored != config_toml && !same_params())
       throw CheckpointError(path.string() + ": the checkpoint belongs to another configuration than " +
                             (dir / "config.toml").string());
     r.get("wall_seconds", wall);

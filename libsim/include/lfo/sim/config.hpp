@@ -56,7 +56,9 @@ bool is_config_key(std::string_view key);
 
 /// The ensemble key of a run: FNV-1a 64 (standard offset basis 14695981039346656037) of
 /// to_toml(p) with init.seed set to 0, as 16 hex digits. Runs with equal keys differ only in
-/// their seed: one ensemble (run.h5 attribute `ensemble_key`; libmodel groups by it).
+/// their seed: one ensemble (run.h5 attribute `ensemble_key`; libmodel groups by it). Keys added
+/// later are left out while they hold the value that reproduces the runs before them
+/// (engine.riding = false and its two parameters), so that an ensemble keeps its key.
 std::string ensemble_key(const Params& p);
 
 /// Every valid "section.key" of the schema, in documentation order.
