@@ -273,7 +273,7 @@ void Simulation::repredict_invalid(std::uint32_t i) {
   const Kinematics &ki = k_[i], &kj = k_[j];
   const double tau_i = now_ - ki.t, tau_j = now_ - kj.t;
   const Vec3 ri = flight_position(ki.r, ki.v, tau_i, g_), rj = flight_position(kj.r, kj.v, tau_j, g_);
-  const Vec3 rij{min_image(ri.x - rj.x, grid_.px, grid_.Lx), min_image(ri.y - rj.y, grid_.py, grid_.Ly), min_image(ri.z - rj.z, grid_.pz, grid_.Lz)};
+  const Vec3 rij = separation(ri, rj);
   const Vec3 vij = flight_velocity(ki.v, tau_i, g_) - flight_velocity(kj.v, tau_j, g_);
   double tau = predict_pair(rij, vij);
   if (detail::recollision_guard(tau, j, last_index(k_[i].last_partner), dot(rij, vij), eps_v_)) {
@@ -430,8 +430,7 @@ void Simulation::process_pair(std::uint32_t i) {
 }
 
 void Simulation::collide_free_pair(std::uint32_t i, std::uint32_t j, bool predict_j_on_miss) {
-  const Vec3 rij{min_image(k_[i].r.x - k_[j].r.x, grid_.px, grid_.Lx), min_image(k_[i].r.y - k_[j].r.y, grid_.py, grid_.Ly),
-                 min_image(k_[i].r.z - k_[j].r.z, grid_.pz, grid_.Lz)};
+  const Vec3 rij = separation(k_[i].r, k_[j].r);
   const double dist = norm(rij);
   const Vec3 n = (1.0 / dist) * rij;  // from j to i (physics.md §4.1)
   // TC model (physics.md §5): elastic if either partner collided less than t_c ago.

@@ -34,7 +34,7 @@ double Simulation::max_overlap_now() const {
     if (!grid_.py) worst = std::max({worst, kRadius - ri.y, ri.y - (grid_.Ly - kRadius)});
     for (std::size_t j = 0; j < i; ++j) {
       const Vec3 rj = pos_at(static_cast<std::uint32_t>(j));
-      const Vec3 d{min_image(ri.x - rj.x, grid_.px, grid_.Lx), min_image(ri.y - rj.y, grid_.py, grid_.Ly), min_image(ri.z - rj.z, grid_.pz, grid_.Lz)};
+      const Vec3 d = separation(ri, rj);
       worst = std::max(worst, 1.0 - norm(d));
     }
   }
@@ -58,7 +58,7 @@ void Simulation::check_particle(std::uint32_t i) const {
   auto check = [&](std::int32_t j) {
     if (static_cast<std::uint32_t>(j) == i) return;
     const Vec3 rj = pos_at(static_cast<std::uint32_t>(j));
-    const Vec3 d{min_image(ri.x - rj.x, grid_.px, grid_.Lx), min_image(ri.y - rj.y, grid_.py, grid_.Ly), min_image(ri.z - rj.z, grid_.pz, grid_.Lz)};
+    const Vec3 d = separation(ri, rj);
     if (1.0 - norm(d) > kTol) fail("overlaps particle " + std::to_string(j) + " by " + std::to_string(1.0 - norm(d)));
   };
   if (lists_) {

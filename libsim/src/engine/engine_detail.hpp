@@ -4,6 +4,8 @@
 
 #include <cstdint>
 
+#include "lfo/sim/simulation.hpp"
+
 namespace lfo::sim::engine_detail {
 
 // Calendar slots: the two global events come before the particles' (slot i + kGlobalSlots).
@@ -25,3 +27,10 @@ inline double min_image(double d, bool periodic, double L) {
 }
 
 }  // namespace lfo::sim::engine_detail
+
+namespace lfo::sim {
+inline Vec3 Simulation::separation(const Vec3& a, const Vec3& b) const {
+  using engine_detail::min_image;
+  return {min_image(a.x - b.x, grid_.px, grid_.Lx), min_image(a.y - b.y, grid_.py, grid_.Ly), min_image(a.z - b.z, grid_.pz, grid_.Lz)};
+}
+}  // namespace lfo::sim

@@ -126,27 +126,20 @@ void Simulation::process_neighbour_list(std::uint32_t i) {
   if (is_rider(i)) {
     // A rider's list follows the floor (docs/engine.md, "Riding"): free particles new to it have not
     // searched against it yet.
-    renew_list(i, rider_position(i, now_));
-    auto contains = [](const std::vector<std::uint32_t>& l, std::uint32_t e) { return std::find(l.begin(), l.end(), e) != l.end(); };
-    const std::uint32_t kept = k_[i].list_count;
-    for (std::uint32_t m = 0; m < kept; ++m) {
-      const std::uint32_t e = candidates_[m], j = e & kIndexMask;
-      if (!riding_[j] && !contains(old_list_, e)) predict(j);
-    }
+    added_.clear();
+    renew_list(i, rider_position(i, now_), &added_);
+    for (const std::uint32_t j : added_)
+      if (!riding_[j]) predict(j);
     predict_rider(i);
     return;
   }
   advance_particle(i);
-  Vec3& r = k_[i].r;
-  // Periodic sides: bring the position back into the box (an exact shift by L).
-  if (grid_.px) r.x -= r.x >= grid_.Lx ? grid_.Lx : r.x < 0.0 ? -grid_.Lx : 0.0;
-  if (grid_.py) r.y -= r.y >= grid_.Ly ? grid_.Ly : r.y < 0.0 ? -grid_.Ly : 0.0;
-  if (grid_.pz) r.z -= r.z >= grid_.Lz ? grid_.Lz : r.z < 0.0 ? -grid_.Lz : 0.0;
-  renew_list(i, r);
+  wrap_into_box(k_[i].r);
+  renew_list(i, k_[i].r);
   predict(i);
 }
 
-void Simulation::renew_list(std::uint32_t i, const Vec3& r) {
+void Simulation::renew_list(std::uint32_t i, const Vec3& r, std::vector<std::uint32_t>* added) {
   grid_.remove(i);
   R_[i] = r;
   grid_.locate(i, r);
@@ -168,7 +161,10 @@ void Simulation::renew_list(std::uint32_t i, const Vec3& r) {
   for (std::uint32_t k = 0; k < n_old; ++k)
     if (!contains(candidates_.data(), kept, old_list_[k])) list_remove(old_list_[k] & kIndexMask, i);
   for (std::uint32_t m = 0; m < kept; ++m)
-    if (!contains(old_list_.data(), n_old, candidates_[m])) list_add(candidates_[m] & kIndexMask, mirror(candidates_[m], i));
+    if (!contains(old_list_.data(), n_old, candidates_[m])) {
+      list_add(candidates_[m] & kIndexMask, mirror(candidates_[m], i));
+      if (added) added->push_back(candidates_[m] & kIndexMask);
+    }
 }
 
 }  // namespace lfo::sim

@@ -85,34 +85,29 @@ void Simulation::book_riders() {
   ride_book_t_ = now_;
 }
 
+bool Simulation::slow_on_pressing_floor(std::uint32_t i) const {
+  // The spin does not count (riding dissipates it with the rest): the TC model's elastic contacts
+  // are smooth by default (collision.tc_tangential), so a particle resting on the floor keeps
+  // whatever spin it came with, and no floor contact changes a spin about the vertical.
+  const double u = params_.engine.ride_speed;
+  return g_ + wall().a > 0.0 && norm2(k_[i].v - Vec3{0.0, 0.0, drive_.at(now_).v}) < u * u;
+}
+
 bool Simulation::try_ride(std::uint32_t i) {
-  // After a floor or rider contact at now: slow relative to the floor, the floor
-  // pressing up (g + a_w > 0: it does not fall away faster than g), and held against gravity.
-  if (!riding_on_) return false;
-  const WallState w = wall();
-  if (!(g_ + w.a > 0.0)) return false;
-  const double u2 = params_.engine.ride_speed * params_.engine.ride_speed;
-  const Vec3 u = k_[i].v - Vec3{0.0, 0.0, drive_.at(now_).v};
-  // The spin does not count (freezing dissipates it with the rest): the TC model's elastic
-  // contacts are smooth by default (collision.tc_tangential), so a particle resting on the floor
-  // keeps whatever spin it came with, and no floor contact changes a spin about the vertical.
-  if (norm2(u) >= u2) return false;
-  if (!supported(i)) return false;
+  // After a floor or rider contact at now: slow relative to the floor, the floor pressing up (it
+  // does not fall away faster than g), and held against gravity.
+  if (!riding_on_ || !slow_on_pressing_floor(i) || !supported(i)) return false;
   start_riding(i);
   return true;
 }
 
 bool Simulation::caged_ride(std::uint32_t i, double t_prev) {
-  if (n_riders_ == 0 || t_prev != now_ || !(g_ + wall().a > 0.0)) return false;
-  const double v_floor = drive_.at(now_).v, gap = params_.engine.ride_gap;
-  if (norm2(k_[i].v - Vec3{0.0, 0.0, v_floor}) >= params_.engine.ride_speed * params_.engine.ride_speed) return false;
+  if (n_riders_ == 0 || t_prev != now_ || !slow_on_pressing_floor(i)) return false;
+  const double gap = params_.engine.ride_gap;
   const std::uint32_t* list = &list_[static_cast<std::size_t>(i) * cap_];
   for (std::uint32_t k = 0, n = k_[i].list_count; k < n; ++k) {
     const std::uint32_t j = list[k] & kIndexMask;
-    if (!riding_[j]) continue;
-    const Vec3 rj = rider_position(j, now_), ri = k_[i].r;
-    const Vec3 d{min_image(ri.x - rj.x, grid_.px, grid_.Lx), min_image(ri.y - rj.y, grid_.py, grid_.Ly), ri.z - rj.z};
-    if (norm(d) - 1.0 < gap) {
+    if (riding_[j] && norm(separation(k_[i].r, rider_position(j, now_))) - 1.0 < gap) {
       start_riding(i);
       return true;
     }
@@ -120,21 +115,23 @@ bool Simulation::caged_ride(std::uint32_t i, double t_prev) {
   return false;
 }
 
-bool Simulation::supported(std::uint32_t i) const {
-  // The contacts within ride_gap: the floor, riders, side walls (normals into the particle).
+bool Simulation::supported(std::uint32_t i) {
+  // The contacts within ride_gap: the floor, side walls, riders and slow free neighbours
+  // (normals into the particle).
   const double gap = params_.engine.ride_gap;
   const Vec3 ri = k_[i].r;  // advanced to now by the caller
   if (ri.z - kRadius - drive_.at(now_).z < gap) return true;  // on the floor
   // Neighbours that ride, and free ones slower than ride_speed relative to the floor: a bed
   // settles as a whole, and a particle may rest on one that is about to ride.
-  std::vector<Vec3> normals;
+  std::vector<Vec3>& normals = support_normals_;
+  normals.clear();
   const double v_floor = drive_.at(now_).v, u2 = params_.engine.ride_speed * params_.engine.ride_speed;
   const std::uint32_t* list = &list_[static_cast<std::size_t>(i) * cap_];
   for (std::uint32_t k = 0, n = k_[i].list_count; k < n; ++k) {
     const std::uint32_t j = list[k] & kIndexMask;
     if (!riding_[j] && norm2(flight_velocity(k_[j].v, now_ - k_[j].t, g_) - Vec3{0.0, 0.0, v_floor}) >= u2) continue;
     const Vec3 rj = riding_[j] ? rider_position(j, now_) : flight_position(k_[j].r, k_[j].v, now_ - k_[j].t, g_);
-    const Vec3 d{min_image(ri.x - rj.x, grid_.px, grid_.Lx), min_image(ri.y - rj.y, grid_.py, grid_.Ly), ri.z - rj.z};
+    const Vec3 d = separation(ri, rj);
     const double dist = norm(d);
     if (dist - 1.0 < gap) normals.push_back((1.0 / dist) * d);
   }
@@ -157,9 +154,7 @@ void Simulation::start_riding(std::uint32_t i) {
   stats_.energy.dissipation += 0.5 * norm2(u) + 0.5 * inertia_ * norm2(w_[i]);
   stats_.energy.wall_work += w.v * dpz;
   stats_.floor_impulse += dpz;
-  // Periodic sides: the position back into the box (an exact shift by L), as at a list renewal.
-  if (grid_.px) r.x -= r.x >= grid_.Lx ? grid_.Lx : r.x < 0.0 ? -grid_.Lx : 0.0;
-  if (grid_.py) r.y -= r.y >= grid_.Ly ? grid_.Ly : r.y < 0.0 ? -grid_.Ly : 0.0;
+  wrap_into_box(r);  // as at a list renewal
   riding_[i] = 1;
   ride_[i] = Vec3{r.x, r.y, r.z - w.z};
   ++n_riders_;
@@ -230,7 +225,7 @@ void Simulation::process_rider_contact(std::uint32_t i, std::uint32_t j) {
   // i (free, advanced to now) meets rider j.
   const WallState w = drive_.at(now_);
   const Vec3 rj = rider_position(j, now_);
-  const Vec3 rij{min_image(k_[i].r.x - rj.x, grid_.px, grid_.Lx), min_image(k_[i].r.y - rj.y, grid_.py, grid_.Ly), k_[i].r.z - rj.z};
+  const Vec3 rij = separation(k_[i].r, rj);
   const double dist = norm(rij);
   const Vec3 n = (1.0 / dist) * rij;
   const Vec3 v_floor{0.0, 0.0, w.v};

@@ -182,9 +182,9 @@ class Simulation {
   void grow_list_capacity();
   void process_segment();
   void process_sample();
-  /// Renews i's neighbour list about a list centre at r (lists mode); afterwards candidates_ holds
-  /// the new entries and old_list_ the old ones.
-  void renew_list(std::uint32_t i, const Vec3& r);
+  /// Renews i's neighbour list about a list centre at r (lists mode), appending to `added` (if
+  /// given) the neighbours new to it.
+  void renew_list(std::uint32_t i, const Vec3& r, std::vector<std::uint32_t>* added = nullptr);
   void collide_free_pair(std::uint32_t i, std::uint32_t j, bool predict_j_on_miss);
 
   // Riding (engine.riding; engine/riding.cpp, docs/engine.md "Riding") [PROPOSAL].
@@ -193,12 +193,15 @@ class Simulation {
   Vec3 rider_position(std::uint32_t i, double t) const {
     return Vec3{ride_[i].x, ride_[i].y, drive_.at(t).z + ride_[i].z};
   }
+  /// Whether i, just advanced to now, could rest on the floor or on riders: the floor presses up
+  /// (g + a_w > 0) and i moves slower than ride_speed relative to it.
+  bool slow_on_pressing_floor(std::uint32_t i) const;
   bool try_ride(std::uint32_t i);
   /// After a collision of i at now whose previous collision came at `t_prev`: if that was now too
   /// and i is slow and touches a rider, it is held without play (its contacts would recur at this
   /// instant for ever) and rides. Returns whether it does.
   bool caged_ride(std::uint32_t i, double t_prev);
-  bool supported(std::uint32_t i) const;
+  bool supported(std::uint32_t i);
   void start_riding(std::uint32_t i);
   void wake(std::uint32_t i);
   void release_riders();
@@ -218,6 +221,15 @@ class Simulation {
   /// Gap between a centre at r and side wall `face` (0 x = a, 1 x = l_x − a, 2 y = a, 3 y = l_y − a).
   double side_gap(std::uint8_t face, const Vec3& r) const {
     return face == 0 ? r.x - 0.5 : face == 1 ? grid_.Lx - 0.5 - r.x : face == 2 ? r.y - 0.5 : grid_.Ly - 0.5 - r.y;
+  }
+  /// a − b between two centres, by the minimum image on periodic axes.
+  /// (Defined in engine/engine_detail.hpp.)
+  Vec3 separation(const Vec3& a, const Vec3& b) const;
+  /// Brings a position back into the box on periodic axes (an exact shift by L).
+  void wrap_into_box(Vec3& r) const {
+    if (grid_.px) r.x -= r.x >= grid_.Lx ? grid_.Lx : r.x < 0.0 ? -grid_.Lx : 0.0;
+    if (grid_.py) r.y -= r.y >= grid_.Ly ? grid_.Ly : r.y < 0.0 ? -grid_.Ly : 0.0;
+    if (grid_.pz) r.z -= r.z >= grid_.Lz ? grid_.Lz : r.z < 0.0 ? -grid_.Lz : 0.0;
   }
   bool floor_candidate(std::uint32_t i) const {
     return has_floor_ && (lists_ ? R_[i].z <= floor_reach_ : grid_.cz[i] <= floor_rows_);
@@ -299,6 +311,8 @@ class Simulation {
   std::vector<Vec3> ride_;
   std::uint32_t n_riders_ = 0;
   double ride_book_t_ = 0.0;  ///< time up to which the floor's work on the riders is booked
+  std::vector<Vec3> support_normals_;  ///< supported()'s scratch (no allocation per event)
+  std::vector<std::uint32_t> added_;   ///< a rider's renewal's scratch: neighbours new to its list
 
   Calendar calendar_;
   double now_ = 0.0;
