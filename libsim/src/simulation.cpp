@@ -514,7 +514,8 @@ void Simulation::process_segment() {
   // prediction for the new segment when it is earlier than their current event.
   ++segment_;
   calendar_.set(kSegmentSlot, drive_.segment_start(segment_ + 1));
-  // Riders leave where the floor starts to fall away faster than g (a_w = −α < −g).
+  // Riders leave where the floor starts to fall away faster than g (a_w = −α < −g: the start of an
+  // even segment, where a resting ball lifts off, physics.md §2.1 and its table).
   if (n_riders_ > 0 && (segment_ & 1) == 0 && drive_.alpha() > g_) release_riders();
   for (std::int32_t z = 0; z <= std::min(floor_rows_, grid_.nz - 1); ++z)
     for (std::int32_t y = 0; y < grid_.ny; ++y)

@@ -200,7 +200,8 @@ void Simulation::release_riders() {
 }
 
 double Simulation::next_release_time(double t) const {
-  // Sine floor: a_w = −A ω² sin(ω s) in even segments falls below −g at ω s = arcsin(g/(A ω²)).
+  // Sine floor (physics.md §2.2): a_w = −A ω² sin(ω s) in even segments falls below −g at
+  // ω s = arcsin(g/(A ω²)), where a resting ball lifts off (the table of physics.md §2).
   const double amax = drive_.max_acceleration();
   if (drive_.shape() != DriveShape::sine || !(amax > g_)) return kNever;
   const double s1 = std::asin(g_ / amax) / drive_.omega();
