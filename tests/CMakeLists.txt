@@ -21,6 +21,7 @@ lfo_add_test(test_sim_lattice SOURCES sim/test_lattice.cpp LIBS lfo::sim)
 lfo_add_test(test_model_models SOURCES model/test_models.cpp LIBS lfo::model)
 lfo_add_test(test_model_spectrum SOURCES model/test_spectrum.cpp LIBS lfo::model)
 lfo_add_test(test_model_ensemble SOURCES model/test_ensemble.cpp LIBS lfo::model)
+lfo_add_test(test_model_welch SOURCES model/test_welch.cpp LIBS lfo::model GSL::gsl)
 lfo_add_test(test_model_phase SOURCES model/test_phase.cpp LIBS lfo::model)
 lfo_add_test(test_model_ode SOURCES model/test_ode.cpp LIBS lfo::model Boost::headers)
 

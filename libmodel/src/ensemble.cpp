@@ -21,6 +21,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 /// What each run contributes, computed once.
 struct RunPieces {
   Spectrum spectrum;
+  Spectrum welch;
   TwoPhase two_phase;
   double A0 = 0;
 };
@@ -65,11 +66,12 @@ struct Context {
 /// The scalars of the members' ensemble; `full` (the whole ensemble only) receives the pieces.
 Scalars compute(const Context& c, const std::vector<std::size_t>& members, EnsembleAnalysis* full) {
   const RunData& r0 = *c.runs.front();
-  std::vector<const Spectrum*> specs;
+  std::vector<const Spectrum*> specs, welchs;
   std::vector<const Autocovariance*> acfs;
   std::vector<const BinnedProfile*> profiles;
   for (std::size_t i : members) {
     specs.push_back(&c.pieces[i].spectrum);
+    welchs.push_back(&c.pieces[i].welch);
     if (!c.acfs.empty()) acfs.push_back(&c.acfs[i]);
     profiles.push_back(&c.runs[i]->centred);
   }
@@ -104,6 +106,9 @@ Scalars compute(const Context& c, const std::vector<std::size_t>& members, Ensem
   out.put("Q_acf", acf.ok ? acf.Q : kNaN);
   out.put("I0", peak.I0);
   out.put("I0_log", peak.I0_log);
+  const Spectrum welch_avg = average(welchs);
+  const PeakTest test = test_peak(welch_avg, fit.ok ? fit.peak : peak.omega0, r0.omega, c.opt.resolved_level);
+  out.put("peak_ratio", test.ratio);
   out.put("A0", run_mean([](const RunPieces& p) { return p.A0; }));
   // Two-phase inputs: means over the runs (§6.6).
   const double h_g = run_mean([](const RunPieces& p) { return p.two_phase.h_g; });
@@ -159,6 +164,9 @@ Scalars compute(const Context& c, const std::vector<std::size_t>& members, Ensem
   if (full) {
     full->spectrum = avg;
     full->smoothed = log_bin(avg, r0.omega);
+    full->welch = welch_avg;
+    full->welch_smoothed = log_bin(welch_avg, r0.omega);
+    full->peak_test = test;
     full->peak = peak;
     full->fit = fit;
     full->acf = acf;
@@ -229,6 +237,69 @@ const std::map<std::string, std::string>& units() {
   return u;
 }
 
+/// The quantities that rest on the run-averaged centred profile ρ*(ζ): one run's blocks share it,
+/// so they tell nothing of its scatter.
+bool rests_on_profile(const std::string& key) {
+  for (const char* p : {"h_cushion", "omega0_cushion", "zeta_edge", "rho_plateau", "m_s_profile", "ratio_cushion"})
+    if (key.rfind(p, 0) == 0) return true;
+  return false;
+}
+
+/// One run's errors from its record cut into blocks (EnsembleOptions::error_blocks), jackknifed
+/// as an ensemble: each block gets its share of every series and the run's profile.
+void block_errors(const RunData& run, const EnsembleOptions& opt, EnsembleAnalysis& a) {
+  const std::size_t B = opt.error_blocks, K = run.z_cm.values.size(), n = K / B;
+  auto slice = [&](const std::vector<double>& v, std::size_t b) {
+    return v.size() == K ? std::vector<double>(v.begin() + static_cast<std::ptrdiff_t>(b * n), v.begin() + static_cast<std::ptrdiff_t>((b + 1) * n)) : v;
+  };
+  std::vector<RunData> blocks(B, run);
+  for (std::size_t b = 0; b < B; ++b) {
+    RunData& r = blocks[b];
+    r.dir = run.dir / ("block-" + std::to_string(b + 1));
+    r.seed = static_cast<std::int64_t>(b);
+    r.z_cm.values = slice(run.z_cm.values, b);
+    r.z_cm.t0 = run.z_cm.t0 + static_cast<double>(b * n) * run.z_cm.dt;
+    r.wall_z = slice(run.wall_z, b);
+    r.n_below = slice(run.n_below, b);
+    for (auto& s : r.n_solid) s = slice(s, b);
+  }
+  std::vector<const RunData*> ptrs;
+  for (const auto& r : blocks) ptrs.push_back(&r);
+  EnsembleOptions o = opt;
+  o.integrate_odes = false;
+  o.error_blocks = 0;
+  o.resampling = Resampling::jackknife;
+  EnsembleAnalysis b;
+  try {
+    b = analyse_ensemble(ptrs, o);
+  } catch (const InputError& e) {
+    a.warnings.push_back(std::string("one run: errors unknown (null): its ") + std::to_string(B) + " blocks cannot be analysed (" + e.what() + ")");
+    return;
+  }
+  std::size_t given = 0;
+  for (Quantity& q : a.quantities) {
+    if (rests_on_profile(q.key) || q.key == "omega0_fft_bin_width") continue;
+    for (const Quantity& qb : b.quantities)
+      if (qb.key == q.key && qb.error) {
+        q.error = qb.error;
+        ++given;
+      }
+  }
+  // The argmax's error keeps its quantisation on the whole record's bins (as for runs).
+  Quantity& fft = a.quantities.front();
+  if (fft.error && b.quantities.front().error) {
+    const double bin = a.value("omega0_fft_bin_width");
+    const double jk = b.quantities.front().error.value();
+    fft.error = std::sqrt(std::max(0.0, jk * jk - (b.value("omega0_fft_bin_width") * b.value("omega0_fft_bin_width")) / 12.0) + bin * bin / 12.0);
+  }
+  a.error_source = given ? "blocks" : "none";
+  a.error_blocks = given ? B : 0;
+  a.warnings.push_back(given ? "one run: errors from its record cut into " + std::to_string(B) + " blocks of " +
+                                   std::to_string(static_cast<long long>(std::lround(static_cast<double>(n) * run.z_cm.dt / run.period))) +
+                                   " T, jackknifed (the series' scatter; the centred profile's quantities have none): not ensemble errors"
+                             : "one run: errors unknown (null): its blocks gave none; an ensemble of seeds gives them");
+}
+
 }  // namespace
 
 const Quantity& EnsembleAnalysis::at(std::string_view key) const {
@@ -276,6 +347,8 @@ EnsembleAnalysis analyse_ensemble(const std::vector<const RunData*>& runs, const
   a.g_free = r0.g_free;
   std::vector<RunPieces> pieces(runs.size());
   for (std::size_t i = 0; i < runs.size(); ++i) {
+    if (runs[i]->z_cm.values.size() != r0.z_cm.values.size())
+      throw InputError(runs[i]->dir.string() + ": its series length differs from the ensemble's");
     a.dirs.push_back(runs[i]->dir);
     a.seeds.push_back(runs[i]->seed);
     pieces[i].spectrum = power_spectrum(runs[i]->z_cm);
@@ -284,7 +357,8 @@ EnsembleAnalysis analyse_ensemble(const std::vector<const RunData*>& runs, const
     a.omega0_fft_per_run.push_back(find_peak(pieces[i].spectrum, runs[i]->omega).omega0);
   }
   // The autocovariances' lags reach 1.5× what the whole ensemble's ACF fit needs (subsets
-  // have their own guesses), band-limited below ω/2 so that the drive lines stay out.
+  // have their own guesses), band-limited below ω/2 so that the drive lines stay out. The same
+  // pilot ω₀ sets the Welch segment (one length for every run, so that their estimates average).
   std::vector<Autocovariance> acfs;
   {
     std::vector<const Spectrum*> all;
@@ -292,13 +366,16 @@ EnsembleAnalysis analyse_ensemble(const std::vector<const RunData*>& runs, const
     const LfoPeak pk = find_peak(average(all), r0.omega, 30, opt.fit);
     const OscillatorFit& f = pk.fit;
     const double w = f.ok ? f.peak : pk.omega0;
+    const double per_period = r0.period / r0.z_cm.dt;
+    const std::size_t spp = std::fabs(per_period - std::round(per_period)) < 1e-6 ? static_cast<std::size_t>(std::lround(per_period)) : 0;
+    const std::size_t L = welch_segment_length(r0.z_cm.values.size(), r0.z_cm.dt, w, spp);
+    for (std::size_t i = 0; i < runs.size(); ++i) pieces[i].welch = welch(runs[i]->z_cm, L);
     const double tau = f.ok ? 2.0 / f.gamma : 4.0 / w;
     const double reach = 1.5 * std::max(4.0 * tau, 2.0 * 2.0 * std::numbers::pi / w);
     const std::size_t K = r0.z_cm.values.size();
-    const std::size_t L = std::min(K / 2, static_cast<std::size_t>(std::ceil(reach / r0.z_cm.dt)));
+    const std::size_t lags = std::min(K / 2, static_cast<std::size_t>(std::ceil(reach / r0.z_cm.dt)));
     for (const RunData* r : runs) {
-      if (r->z_cm.values.size() != K) throw InputError(r->dir.string() + ": its series length differs from the ensemble's");
-      acfs.push_back(autocovariance(r->z_cm, 0.5 * r->omega, L));
+      acfs.push_back(autocovariance(r->z_cm, 0.5 * r->omega, lags));
     }
   }
   const Context ctx{runs, pieces, acfs, opt};
@@ -329,25 +406,33 @@ EnsembleAnalysis analyse_ensemble(const std::vector<const RunData*>& runs, const
   a.fft_fit_disagree = std::isfinite(w_fit) && std::fabs(a.peak.omega0 - w_fit) > bin;
   if (a.fft_fit_disagree)
     a.warnings.push_back("the argmax and the fitted peak differ by more than the argmax's log bin: trust omega0_fit");
-  // A peak stands above the low-frequency plateau (I₀ > 0), which must exist: a "peak" below
-  // 50 Δω (its plateau window [10 Δω, ω₀/5] empty) is a slow drift, not an LFO.
-  const double I0 = a.value("I0");
-  a.lfo_resolved = !a.peak.at_window_edge && std::isfinite(w_fit) && std::isfinite(I0) && I0 > 0;
-  if (!a.lfo_resolved && !a.peak.at_window_edge && std::isfinite(w_fit))
-    a.warnings.push_back("no LFO peak: the fitted peak has no low-frequency plateau below it to stand above (I0 undefined or "
-                         "<= 0: a slow drift); omega0_fit is not an LFO frequency (lfo_resolved = false)");
+  // The peak must stand above the low-frequency level at the stated confidence (test_peak on
+  // the Welch estimate): a "peak" that the estimate's scatter explains is no LFO.
+  a.lfo_resolved = !a.peak.at_window_edge && std::isfinite(w_fit) && a.peak_test.resolved;
   if (a.peak.at_window_edge)
     a.warnings.push_back("no LFO peak: the spectrum's maximum is the window's lowest point (10 dω), a trend or a slow state "
                          "change; omega0_fft and the ratio_* to it are not an LFO frequency (lfo_resolved = false)");
-  if (runs.size() == 1) a.warnings.push_back("one run: every error is unknown (null); an ensemble of seeds gives them");
+  else if (std::isfinite(w_fit) && !a.peak_test.resolved)
+    a.warnings.push_back("LFO peak not resolved (lfo_resolved = false): " + a.peak_test.why +
+                         "; omega0_fit is not established as an LFO frequency");
+  if (runs.size() >= 2) {
+    a.error_source = "runs";
+  } else if (opt.error_blocks >= 2) {
+    block_errors(*runs.front(), opt, a);
+  } else {
+    a.warnings.push_back("one run: every error is unknown (null); an ensemble of seeds gives them");
+  }
   // The ODEs, for the whole ensemble only (their ω₀ is a check of the pipeline, §7.1, §7.3).
   a.omega0_ode = kNaN;
   if (!opt.integrate_odes) return a;
   const double F = r0.n / (r0.lx * r0.ly);
   a.omega0_ode = omega0_forced_oscillator(a.two_phase.rho_g, a.two_phase.m_s.at(0), a.two_phase.m_g, r0.strength, r0.amplitude, r0.g);
-  a.omega0_full_equation = omega0_full_equation(a.two_phase.rho_g, a.two_phase.m_s.at(0), F, r0.strength, r0.amplitude, r0.g, false);
-  a.omega0_full_equation_corrected =
-      omega0_full_equation(a.two_phase.rho_g, a.two_phase.m_s.at(0), F, r0.strength, r0.amplitude, r0.g, true);
+  for (const bool corrected : {false, true}) {
+    const FullEquationPrediction p =
+        full_equation_prediction(a.two_phase.rho_g, a.two_phase.m_s.at(0), F, r0.strength, r0.amplitude, r0.g, corrected);
+    (corrected ? a.omega0_full_equation_corrected : a.omega0_full_equation) = p.omega0;
+    (corrected ? a.omega0_full_equation_corrected_note : a.omega0_full_equation_note) = p.why;
+  }
   return a;
 }
 

@@ -184,18 +184,24 @@ double omega0_forced_oscillator(double rho_g, double m_s, double m_g, double S, 
   return omega0_ode(f, 0.0).omega0;
 }
 
-std::optional<double> omega0_full_equation(double rho_g, double m_s, double F, double S, double A, double g,
-                                           bool sign_corrected) {
-  if (!(S > 0) || !(A > 0) || !(F > m_s)) return std::nullopt;
+FullEquationPrediction full_equation_prediction(double rho_g, double m_s, double F, double S, double A, double g, bool sign_corrected) {
+  if (!(S > 0) || !(A > 0)) return {std::nullopt, "no drive (S or A <= 0)"};
+  if (!(F > m_s)) return {std::nullopt, "F <= m_s: no gas below the solid (physics.md §7.4 item 5)"};
   FullEquation e;
   e.rho_g = rho_g, e.m_s = m_s, e.F = F, e.A = A, e.omega = std::sqrt(S * g) / A, e.g = g, e.sign_corrected = sign_corrected;
   try {
     const OdePrediction p = omega0_ode(e);
-    if (p.completed) return p.omega0;
-  } catch (const std::runtime_error&) {
+    if (p.completed) return {p.omega0, ""};
+    return {std::nullopt, "the interface xi reached the plate: the equation's denominator changes sign and the model breaks down (physics.md §7.3)"};
+  } catch (const std::runtime_error& err) {
     // A singular denominator stops CVODE: the model breaks down, no prediction.
+    return {std::nullopt, std::string("CVODE stopped (the equation turns singular): ") + err.what()};
   }
-  return std::nullopt;
+}
+
+std::optional<double> omega0_full_equation(double rho_g, double m_s, double F, double S, double A, double g,
+                                           bool sign_corrected) {
+  return full_equation_prediction(rho_g, m_s, F, S, A, g, sign_corrected).omega0;
 }
 
 }  // namespace lfo::model

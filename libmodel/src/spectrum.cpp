@@ -1,6 +1,7 @@
 #include "lfo/model/spectrum.hpp"
 
 #include <fftw3.h>
+#include <gsl/gsl_cdf.h>
 
 #include <algorithm>
 #include <cmath>
@@ -28,35 +29,142 @@ double population_std(const std::vector<double>& x) {
   return std::sqrt(s / static_cast<double>(x.size()));
 }
 
-Spectrum power_spectrum(const TimeSeries& z) {
+namespace {
+
+void check_series(const TimeSeries& z) {
   const std::size_t K = z.values.size();
   if (K < 16) throw InputError("series has " + std::to_string(K) + " samples: allowed ≥ 16");
   if (!(z.dt > 0) || !std::isfinite(z.dt)) throw InputError("sampling interval dt must be finite and > 0");
   for (std::size_t k = 0; k < K; ++k)
     if (!std::isfinite(z.values[k])) throw InputError("series value " + std::to_string(k) + " is not finite (NaN or inf)");
-  const double m = mean(z.values);
-  // FFTW r2c with RAII for the buffers and the plan.
+}
+
+/// One real FFT of length L with its buffers (FFTW r2c, RAII), reused for every segment.
+class RealFft {
+ public:
+  explicit RealFft(std::size_t L)
+      : L_(L),
+        in_(static_cast<double*>(fftw_malloc(sizeof(double) * L))),
+        out_(static_cast<fftw_complex*>(fftw_malloc(sizeof(fftw_complex) * (L / 2 + 1)))),
+        plan_(nullptr, &fftw_destroy_plan) {
+    if (!in_ || !out_) throw std::bad_alloc();
+    plan_.reset(fftw_plan_dft_r2c_1d(static_cast<int>(L), in_.get(), out_.get(), FFTW_ESTIMATE));
+    if (!plan_) throw std::runtime_error("FFTW: cannot make a plan for length " + std::to_string(L));
+  }
+  double* input() { return in_.get(); }
+  void execute() { fftw_execute(plan_.get()); }
+  double power(std::size_t j) const { return out_.get()[j][0] * out_.get()[j][0] + out_.get()[j][1] * out_.get()[j][1]; }
+
+ private:
   struct Free {
     void operator()(void* p) const { fftw_free(p); }
   };
-  std::unique_ptr<double, Free> in(static_cast<double*>(fftw_malloc(sizeof(double) * K)));
-  std::unique_ptr<fftw_complex, Free> out(static_cast<fftw_complex*>(fftw_malloc(sizeof(fftw_complex) * (K / 2 + 1))));
-  if (!in || !out) throw std::bad_alloc();
-  const std::unique_ptr<std::remove_pointer_t<fftw_plan>, decltype(&fftw_destroy_plan)> plan(
-      fftw_plan_dft_r2c_1d(static_cast<int>(K), in.get(), out.get(), FFTW_ESTIMATE), &fftw_destroy_plan);
-  if (!plan) throw std::runtime_error("FFTW: cannot make a plan for length " + std::to_string(K));
-  for (std::size_t k = 0; k < K; ++k) in.get()[k] = z.values[k] - m;
-  fftw_execute(plan.get());
+  std::size_t L_;
+  std::unique_ptr<double, Free> in_;
+  std::unique_ptr<fftw_complex, Free> out_;
+  std::unique_ptr<std::remove_pointer_t<fftw_plan>, decltype(&fftw_destroy_plan)> plan_;
+};
+
+/// The DFT grid ω_j = 2πj/(L Δt), 0 < j < L/2, with zero PSD.
+Spectrum empty_grid(std::size_t L, double dt, std::size_t record) {
   Spectrum s;
-  s.length = K;
-  s.dt = z.dt;
+  s.length = L;
+  s.dt = dt;
+  s.record_length = record;
+  for (std::size_t j = 1; 2 * j < L; ++j) s.omega.push_back(2.0 * std::numbers::pi * static_cast<double>(j) / (static_cast<double>(L) * dt));
+  s.psd.assign(s.omega.size(), 0.0);
+  return s;
+}
+
+}  // namespace
+
+double Spectrum::record_domega() const {
+  const std::size_t K = record_length > 0 ? record_length : length;
+  return K > 0 ? 2.0 * std::numbers::pi / (static_cast<double>(K) * dt) : 0.0;
+}
+
+Spectrum power_spectrum(const TimeSeries& z) {
+  check_series(z);
+  const std::size_t K = z.values.size();
+  const double m = mean(z.values);
+  RealFft fft(K);
+  for (std::size_t k = 0; k < K; ++k) fft.input()[k] = z.values[k] - m;
+  fft.execute();
+  Spectrum s = empty_grid(K, z.dt, K);
   const double norm = 2.0 * z.dt / static_cast<double>(K);
-  for (std::size_t j = 1; 2 * j < K; ++j) {
-    const double re = out.get()[j][0], im = out.get()[j][1];
-    s.omega.push_back(2.0 * std::numbers::pi * static_cast<double>(j) / (static_cast<double>(K) * z.dt));
-    s.psd.push_back(norm * (re * re + im * im));
+  for (std::size_t j = 0; j < s.psd.size(); ++j) s.psd[j] = norm * fft.power(j + 1);
+  return s;
+}
+
+Spectrum welch(const TimeSeries& z, std::size_t L) {
+  check_series(z);
+  const std::size_t K = z.values.size();
+  if (L < 16 || L > K)
+    throw InputError("Welch segment of " + std::to_string(L) + " samples: allowed 16 … " + std::to_string(K) + " (the series length)");
+  // Periodic Hann window h_t = sin²(πt/L), normalised to Σ h² = 1.
+  std::vector<double> h(L);
+  double sum_h2 = 0;
+  for (std::size_t t = 0; t < L; ++t) {
+    const double s = std::sin(std::numbers::pi * static_cast<double>(t) / static_cast<double>(L));
+    h[t] = s * s;
+    sum_h2 += h[t] * h[t];
+  }
+  for (double& v : h) v /= std::sqrt(sum_h2);
+  const std::size_t D = std::max<std::size_t>(1, L / 2);  // half overlap
+  const std::size_t NS = (K - L) / D + 1;
+  RealFft fft(L);
+  Spectrum s = empty_grid(L, z.dt, K);
+  // With Σh² = 1, 2Δt |Σ h_t x_t e^{…}|² is the one-sided PSD at the periodogram's level.
+  const double norm = 2.0 * z.dt / static_cast<double>(NS);
+  for (std::size_t seg = 0; seg < NS; ++seg) {
+    const double* x = z.values.data() + seg * D;
+    double m = 0;
+    for (std::size_t t = 0; t < L; ++t) m += x[t];
+    m /= static_cast<double>(L);
+    for (std::size_t t = 0; t < L; ++t) fft.input()[t] = h[t] * (x[t] - m);
+    fft.execute();
+    for (std::size_t j = 0; j < s.psd.size(); ++j) s.psd[j] += norm * fft.power(j + 1);
+  }
+  s.segments = NS;
+  // ν (Percival & Walden 1993, §6.17): the overlap's correlations |Σ_t h_t h_{t+mD}|².
+  double denom = 1;
+  for (std::size_t m = 1; m < NS && m * D < L; ++m) {
+    double c = 0;
+    for (std::size_t t = 0; t + m * D < L; ++t) c += h[t] * h[t + m * D];
+    denom += 2.0 * (1.0 - static_cast<double>(m) / static_cast<double>(NS)) * c * c;
+  }
+  s.dof = 2.0 * static_cast<double>(NS) / denom;
+  // Neighbouring bins: corr(P̂_j, P̂_{j+k}) = |Σ_t h_t² e^{−2πikt/L}|² (for a spectrum smooth over
+  // the window's width); for the Hann window 4/9, 1/36, then 0.
+  for (std::size_t k = 1; k <= 3; ++k) {
+    double re = 0, im = 0;
+    for (std::size_t t = 0; t < L; ++t) {
+      const double a = 2.0 * std::numbers::pi * static_cast<double>(k * t) / static_cast<double>(L);
+      re += h[t] * h[t] * std::cos(a), im -= h[t] * h[t] * std::sin(a);
+    }
+    s.bin_correlation.push_back(re * re + im * im);
   }
   return s;
+}
+
+std::size_t welch_segment_length(std::size_t K, double dt, double omega0, std::size_t samples_per_period) {
+  if (!(omega0 > 0) || !(dt > 0)) throw InputError("the Welch segment needs a pilot omega0 > 0 and dt > 0");
+  const double lfo_period = 2.0 * std::numbers::pi / omega0 / dt;  // samples
+  const double longest = 32 * lfo_period, shortest = 16 * lfo_period;
+  // 8 segments overlapping by half span 4.5 segment lengths.
+  double L = std::clamp(static_cast<double>(K) / 4.5, shortest, longest);
+  if (L > static_cast<double>(K)) L = static_cast<double>(K);
+  std::size_t n = static_cast<std::size_t>(L);
+  if (samples_per_period > 0 && n >= samples_per_period) n -= n % samples_per_period;
+  return std::max<std::size_t>(std::min<std::size_t>(n, K), std::min<std::size_t>(16, K));
+}
+
+double band_dof(const Spectrum& s, std::size_t M) {
+  if (M == 0) return 0;
+  double denom = 1;
+  for (std::size_t k = 1; k < M && k <= s.bin_correlation.size(); ++k)
+    denom += 2.0 * (1.0 - static_cast<double>(k) / static_cast<double>(M)) * s.bin_correlation[k - 1];
+  return s.dof * static_cast<double>(M) / denom;
 }
 
 Spectrum average(const std::vector<Spectrum>& spectra) {
@@ -72,6 +180,8 @@ Spectrum average(const std::vector<const Spectrum*>& spectra) {
     if (spectra[r]->length != a.length || std::fabs(spectra[r]->dt - a.dt) > 1e-12 * a.dt)
       throw InputError("spectra to average differ in length or sampling interval");
     for (std::size_t j = 0; j < a.psd.size(); ++j) a.psd[j] += spectra[r]->psd[j];
+    a.dof += spectra[r]->dof;  // independent runs: ν adds
+    a.segments += spectra[r]->segments;
   }
   for (double& p : a.psd) p /= static_cast<double>(spectra.size());
   return a;
@@ -165,6 +275,56 @@ LfoPeak find_peak(const Spectrum& s, double omega_drive, int bins_per_decade, co
   peak.fit_peak = fit.peak;
   peak.fit_ok = fit.ok;
   return peak;
+}
+
+}  // namespace lfo::model
+
+namespace lfo::model {
+
+PeakTest test_peak(const Spectrum& s, double omega0, double omega_drive, double level) {
+  PeakTest t;
+  t.omega0 = omega0;
+  t.level = level;
+  t.ratio = t.critical_ratio = t.p_value = std::numeric_limits<double>::quiet_NaN();
+  if (!(level > 0 && level < 1)) throw InputError("peak test level " + std::to_string(level) + ": allowed (0, 1)");
+  if (!(omega0 > 0) || !std::isfinite(omega0)) {
+    t.why = "no peak to test (no omega0)";
+    return t;
+  }
+  constexpr double kBand = 1.1;  // the peak band ω₀ [1/1.1, 1.1]: within the LFO's half width for Q ≲ 4
+  t.peak_lo = omega0 / kBand, t.peak_hi = omega0 * kBand;
+  t.low_lo = std::max(3 * s.domega(), 10 * s.record_domega()), t.low_hi = omega0 / 5;
+  auto band = [&](double lo, double hi, std::size_t& bins) {
+    double sum = 0;
+    bins = 0;
+    for (std::size_t j = 0; j < s.omega.size(); ++j)
+      if (s.omega[j] >= lo && s.omega[j] <= hi && !near_drive_line(s, j, omega_drive)) sum += s.psd[j], ++bins;
+    return bins ? sum / static_cast<double>(bins) : std::numeric_limits<double>::quiet_NaN();
+  };
+  t.peak_psd = band(t.peak_lo, t.peak_hi, t.peak_bins);
+  t.low_psd = band(t.low_lo, t.low_hi, t.low_bins);
+  t.dof_peak = band_dof(s, t.peak_bins), t.dof_low = band_dof(s, t.low_bins);
+  char buf[400];
+  if (t.low_bins == 0 || t.peak_bins == 0) {
+    std::snprintf(buf, sizeof buf,
+                  "no low-frequency band below the peak to test it against: [%.3g, omega0/5 = %.3g] rad/t_g holds no bin "
+                  "(a record of at least 50 LFO periods, in segments of at least 15, gives one; this record holds %.0f)",
+                  t.low_lo, t.low_hi, omega0 / s.record_domega());
+    t.why = buf;
+    return t;
+  }
+  t.trials = std::max(1.0, std::log(0.5 * omega_drive / (5 * t.low_lo)) / std::log(kBand * kBand));
+  t.ratio = t.peak_psd / t.low_psd;
+  const double alpha = (1 - level) / t.trials;
+  t.critical_ratio = gsl_cdf_fdist_Qinv(alpha, t.dof_peak, t.dof_low);
+  t.p_value = std::min(1.0, t.trials * gsl_cdf_fdist_Q(t.ratio, t.dof_peak, t.dof_low));
+  t.resolved = t.ratio > t.critical_ratio;
+  std::snprintf(buf, sizeof buf,
+                "the peak stands %.3g x above the low-frequency level (%s the %.3g x that %.0f%% confidence needs with %.0f and %.0f "
+                "degrees of freedom over %.0f trial bands; p = %.2g)",
+                t.ratio, t.resolved ? "above" : "not above", t.critical_ratio, 100 * level, t.dof_peak, t.dof_low, t.trials, t.p_value);
+  t.why = buf;
+  return t;
 }
 
 }  // namespace lfo::model

@@ -11,63 +11,14 @@
 #include "lfo/model/ensemble.hpp"
 #include "lfo/model/lfo_fit.hpp"
 #include "lfo/model/models.hpp"
+#include "synthetic.hpp"
 
 using namespace lfo::model;
 
 namespace {
 constexpr double kPi = std::numbers::pi;
-
-/// ξ'' + γ ξ' + ω_n² ξ = white noise, sampled exactly every dt (the 2-D Ornstein–Uhlenbeck
-/// process (ξ, ξ') propagated by F = e^{A dt} with the noise covariance P − F P Fᵀ, P the
-/// stationary covariance diag(1, ω_n²)), started in its stationary state: no transient.
-std::vector<double> damped_oscillator(std::uint64_t seed, double wn, double gamma, double dt, std::size_t K) {
-  const double wd = std::sqrt(wn * wn - 0.25 * gamma * gamma);
-  const double e = std::exp(-0.5 * gamma * dt), c = std::cos(wd * dt), s = std::sin(wd * dt) / wd;
-  // e^{A dt} = e^{−γdt/2} [cos(ω_d dt) I + sin(ω_d dt)/ω_d (A + γ/2 I)], A = [[0, 1], [−ω_n², −γ]].
-  const double F00 = e * (c + 0.5 * gamma * s), F01 = e * s, F10 = -e * wn * wn * s, F11 = e * (c - 0.5 * gamma * s);
-  const double P00 = 1.0, P11 = wn * wn;
-  const double S00 = P00 - (F00 * F00 * P00 + F01 * F01 * P11), S01 = -(F00 * F10 * P00 + F01 * F11 * P11),
-               S11 = P11 - (F10 * F10 * P00 + F11 * F11 * P11);
-  const double L00 = std::sqrt(S00), L10 = S01 / L00, L11 = std::sqrt(S11 - L10 * L10);
-  std::mt19937_64 eng(seed);
-  std::normal_distribution<double> n(0.0, 1.0);
-  double x = n(eng) * std::sqrt(P00), v = n(eng) * std::sqrt(P11);
-  std::vector<double> out(K);
-  for (std::size_t k = 0; k < K; ++k) {
-    out[k] = x;
-    const double a = n(eng), b = n(eng);
-    const double x1 = F00 * x + F01 * v + L00 * a, v1 = F10 * x + F11 * v + L10 * a + L11 * b;
-    x = x1, v = v1;
-  }
-  return out;
-}
-
-/// A run in memory: z_cm = 10 + ξ(t) with the drive of a column (A = 1, S = 144: ω = 12), sampled
-/// every 0.05 T, plus two-phase series and a centred profile that the ensemble needs.
-RunData synthetic_run(std::uint64_t seed, double wn, double gamma, double periods) {
-  RunData r;
-  r.dir = "synthetic-" + std::to_string(seed);
-  r.seed = static_cast<std::int64_t>(seed);
-  r.ensemble_key = "synthetic";
-  r.n = 300, r.lx = 5, r.ly = 5, r.g = 1, r.amplitude = 1, r.strength = 144, r.omega = 12;
-  r.period = 2 * kPi / r.omega;
-  r.sample_interval = 0.05 * r.period;
-  const auto K = static_cast<std::size_t>(periods / 0.05);
-  r.z_cm.dt = r.sample_interval;
-  r.z_cm.values = damped_oscillator(seed, wn, gamma, r.sample_interval, K);
-  for (double& z : r.z_cm.values) z += 10.0;
-  r.wall_z.assign(K, 0.0);
-  r.n_below.assign(K, 140.0);
-  r.g_free = {1.0};
-  r.n_solid = {std::vector<double>(K, 150.0)};
-  for (int i = 0; i < 80; ++i) {
-    const double zeta = -10 + 0.25 * (i + 0.5);
-    r.centred.centre.push_back(zeta);
-    r.centred.value.push_back(zeta < -5 ? 0.2 : (zeta < 6 ? 1.0 : 0.0));
-  }
-  r.centred.bin = 0.25;
-  return r;
-}
+using lfo::test::damped_oscillator;
+using lfo::test::synthetic_run;
 
 EnsembleOptions fast_options() {
   EnsembleOptions o;
@@ -143,11 +94,33 @@ TEST(LfoFitT12, BootstrapAgreesWithTheJackknife) {
 }
 
 TEST(Ensemble, OneRunHasUnknownErrorsNotZero) {
+  // Without block errors (error_blocks = 0) one run's errors are unknown: null, never 0.
   std::vector<RunData> runs{synthetic_run(3, kWn, kGamma, 3000)};
-  const EnsembleAnalysis a = analyse_ensemble(pointers(runs), fast_options());
+  EnsembleOptions o = fast_options();
+  o.error_blocks = 0;
+  const EnsembleAnalysis a = analyse_ensemble(pointers(runs), o);
   EXPECT_TRUE(std::isfinite(a.value("omega0_fit")));
   for (const Quantity& q : a.quantities) EXPECT_FALSE(q.error.has_value()) << q.key;
+  EXPECT_EQ(a.error_source, "none");
   EXPECT_FALSE(a.warnings.empty());
+}
+
+TEST(Ensemble, OneRunsBlockErrorsAreLabelledAndLeaveTheProfileWithout) {
+  // By default one run's errors come from 4 blocks of its record: labelled as such, on the
+  // series' quantities, and none (null, never 0) on what rests on the run-averaged profile.
+  std::vector<RunData> runs{synthetic_run(3, kWn, kGamma, 12000)};
+  const EnsembleAnalysis a = analyse_ensemble(pointers(runs), fast_options());
+  EXPECT_EQ(a.error_source, "blocks");
+  EXPECT_EQ(a.error_blocks, 4u);
+  for (const char* k : {"omega0_fit", "omega0_acf", "Q_fit", "A0", "h_g"}) {
+    ASSERT_TRUE(a.at(k).error.has_value()) << k;
+    EXPECT_GT(*a.at(k).error, 0.0) << k;
+  }
+  for (const char* k : {"h_cushion", "omega0_cushion", "zeta_edge", "ratio_cushion_fit", "m_s_profile"})
+    EXPECT_FALSE(a.at(k).error.has_value()) << k;
+  bool said = false;
+  for (const auto& w : a.warnings) said = said || w.find("not ensemble errors") != std::string::npos;
+  EXPECT_TRUE(said);
 }
 
 TEST(Ensemble, ArgmaxErrorIncludesItsBin) {

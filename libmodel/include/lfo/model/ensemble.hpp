@@ -34,6 +34,11 @@ struct EnsembleOptions {
   std::vector<double> cushion_fractions{0.5, 0.4, 0.6};
   double cushion_smoothing = 1.0;  ///< the profile's averaging window for the cushion [d] (cushion.hpp)
   OscillatorFitOptions fit;
+  double resolved_level = 0.99;  ///< confidence of the LFO peak test (test_peak, spectrum.hpp)
+  /// One run's errors [PROPOSAL, docs/model.md "One run's errors"]: its record cut into this many
+  /// consecutive blocks, jackknifed as if they were runs (0 or 1: none). The blocks are
+  /// independent realisations where each is much longer than the LFO's decay time τ.
+  std::size_t error_blocks = 4;
   bool integrate_odes = true;  ///< ω₀ of the forced oscillator and the full equation (CVODE; the slow part)
 };
 
@@ -60,8 +65,17 @@ struct EnsembleAnalysis {
   const Quantity& at(std::string_view key) const;  ///< throws std::out_of_range for an unknown key
   double value(std::string_view key) const { return at(key).value; }
 
+  /// Where the errors come from: "runs" (resampling the ensemble's runs), "blocks" (one run's
+  /// record cut into `error_blocks` blocks: the scatter of its series only; whatever rests on the
+  /// run-averaged centred profile gets no error) or "none" (every error null).
+  std::string error_source = "none";
+  std::size_t error_blocks = 0;
+
   // The pieces behind them (full ensemble).
-  Spectrum spectrum;  ///< the averaged PSD
+  Spectrum spectrum;  ///< the averaged PSD (periodograms of the whole records)
+  Spectrum welch;     ///< the averaged Welch estimate (welch(), segment welch_segment_length()), with its dof
+  Smoothed welch_smoothed;  ///< its log-binned smoothing
+  PeakTest peak_test;       ///< the LFO peak against the low-frequency level, on `welch`
   Smoothed smoothed;
   LfoPeak peak;
   OscillatorFit fit;
@@ -75,11 +89,13 @@ struct EnsembleAnalysis {
   double omega0_ode = 0;                         ///< the forced oscillator integrated (NaN: no drive)
   std::optional<double> omega0_full_equation;    ///< paper-literal (§7.3)
   std::optional<double> omega0_full_equation_corrected;
+  std::string omega0_full_equation_note, omega0_full_equation_corrected_note;  ///< why there is none (empty: there is one)
   bool fft_fit_disagree = false;  ///< |argmax − fit| exceeds the argmax's log bin
   /// An LFO peak is resolved: the argmax is not the window's lowest point (peak.at_window_edge),
-  /// the damped-oscillator fit converged, and the peak stands above a low-frequency plateau
-  /// (I₀ defined and > 0: ω₀ above 50 Δω). When false, omega0_fft is the window's edge (a trend,
-  /// a state change or a bed without an LFO), not an ω₀; power_laws leaves such ensembles out.
+  /// the damped-oscillator fit converged, and the Welch estimate's peak stands above its
+  /// low-frequency level at `resolved_level` confidence (peak_test). When false, omega0_fft is not
+  /// an ω₀ (a trend, a state change, a bed without an LFO, or a record too short to tell);
+  /// power_laws leaves such ensembles out.
   bool lfo_resolved = false;
   std::vector<std::string> warnings;
 };

@@ -5,6 +5,7 @@
 
 #include <functional>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "lfo/model/models.hpp"
@@ -61,5 +62,12 @@ double omega0_forced_oscillator(double rho_g, double m_s, double m_g, double S, 
 /// nothing when the interface reaches the plate, the integration fails, or F ≤ m_s.
 std::optional<double> omega0_full_equation(double rho_g, double m_s, double F, double S, double A, double g,
                                            bool sign_corrected);
+
+/// The same, with the reason when there is no ω₀ (`why`, one line; empty when there is one).
+struct FullEquationPrediction {
+  std::optional<double> omega0;  ///< [rad/t_g]
+  std::string why;
+};
+FullEquationPrediction full_equation_prediction(double rho_g, double m_s, double F, double S, double A, double g, bool sign_corrected);
 
 }  // namespace lfo::model

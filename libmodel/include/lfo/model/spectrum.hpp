@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstddef>
+#include <string>
 #include <vector>
 
 namespace lfo::model {
@@ -19,19 +20,50 @@ struct TimeSeries {
 
 /// One-sided power spectral density on the DFT grid ω_j = 2πj/(K Δt), 0 < j < K/2:
 /// P_j = (2Δt/K)|Z_j|², Z_j = Σ_k δz_k e^{−2πijk/K}, δz = z − mean(z) (physics.md §6.2).
+///
+/// Every estimate carries its statistics: P̂_j scatters as P_j χ²_ν/ν with ν = `dof` equivalent
+/// degrees of freedom (a periodogram: 2; Welch: welch() below; an average of R estimates: the
+/// sum), and `bin_correlation[k−1]` is the correlation of P̂_j and P̂_{j+k} (a periodogram's bins
+/// are uncorrelated: empty), which band averages need (band_dof).
 struct Spectrum {
   std::vector<double> omega;  ///< [rad/t_g]
   std::vector<double> psd;    ///< [d² t_g]
-  std::size_t length = 0;     ///< K, the series length
+  std::size_t length = 0;     ///< K, the series length (Welch: the segment length)
   double dt = 1.0;            ///< sampling interval [t_g]
+  double dof = 2.0;           ///< equivalent degrees of freedom per bin
+  std::size_t segments = 1;   ///< segments averaged, summed over the runs of an average
+  std::size_t record_length = 0;  ///< samples of one run's record (0: = length)
+  std::vector<double> bin_correlation;  ///< corr(P̂_j, P̂_{j+k}) for k = 1, 2, … (negligible beyond)
   double domega() const { return omega.size() > 1 ? omega[1] - omega[0] : 0.0; }
+  /// The record's resolution 2π/(K_record Δt) (the periodogram's Δω) [rad/t_g].
+  double record_domega() const;
 };
 
 /// The PSD of a series (FFTW, any length). Throws InputError (models.hpp) for fewer than 16
 /// samples or a non-finite value.
 Spectrum power_spectrum(const TimeSeries& z);
 
-/// The ensemble average (1/R) Σ P^(r) of spectra on the same grid.
+/// Welch's estimate [PROPOSAL for lfo's choices; Welch, IEEE Trans. Audio Electroacoust. 15, 70
+/// (1967)]: segments of `segment_length` samples overlapping by half, each with its mean removed
+/// and a periodic Hann window, their periodograms (normalised by the window's power, so a level
+/// equals the periodogram's) averaged. ν from Percival & Walden, *Spectral Analysis for Physical
+/// Applications* (1993), eq. (292b): ν = 2 N_S / (1 + 2 Σ_{m=1}^{N_S−1} (1 − m/N_S) |Σ_t h_t h_{t+mD}|²)
+/// with h normalised to Σ h² = 1 and D the segment shift. Throws InputError for a segment of fewer
+/// than 16 samples or longer than the series, or a non-finite value.
+Spectrum welch(const TimeSeries& z, std::size_t segment_length);
+
+/// The segment length of lfo's Welch estimates [PROPOSAL, docs/model.md "Spectra"]: the LFO at
+/// ω̂₀ lies at bin 16–32 of a segment (32 LFO periods per segment where the record holds at least
+/// 8 half-overlapping segments of that length, fewer segments of down to 16 periods where it
+/// holds fewer, the whole record where it holds less than 16), rounded down to whole drive periods
+/// (`samples_per_period` ≥ 1; 0: no rounding) so that the drive line falls on a bin. In samples.
+std::size_t welch_segment_length(std::size_t record_length, double dt, double omega0_pilot, std::size_t samples_per_period);
+
+/// ν of the mean of a spectrum's bins j0 … j0+M−1: ν M / (1 + 2 Σ_{k<M} (1 − k/M) ρ_k) with the
+/// bins' correlations ρ_k (Percival & Walden §6.7, the band average). M = 0 gives 0.
+double band_dof(const Spectrum& s, std::size_t M);
+
+/// The ensemble average (1/R) Σ P^(r) of spectra on the same grid; its dof and segments are the sums.
 Spectrum average(const std::vector<Spectrum>& spectra);
 Spectrum average(const std::vector<const Spectrum*>& spectra);
 
@@ -102,6 +134,33 @@ struct LfoPeak {
 /// Finds the LFO peak of a spectrum driven at omega_drive (rad/t_g). Throws InputError when the
 /// window [10 Δω, 0.5 ω] holds no smoothed point.
 LfoPeak find_peak(const Spectrum& s, double omega_drive, int bins_per_decade = 30, const OscillatorFitOptions& fit = {});
+
+/// Is the LFO peak resolved? A statistical statement on a spectral estimate with known dof
+/// [PROPOSAL, docs/model.md "Is there an LFO?"]. The peak level is the mean of the estimate over
+/// the band ω₀ [1/1.1, 1.1], the low-frequency level its mean over [max(3 Δω, 10 Δω_record), ω₀/5]
+/// (physics.md §6.3's plateau window, from the lowest bin a windowed segment estimates without
+/// the leakage of its removed mean), the drive lines left out. Under the null hypothesis that the
+/// peak stands no higher than the low level, ratio = P̂_peak/P̂_low is F(ν_peak, ν_low)-distributed
+/// (each band average scatters as χ²_ν/ν, independently). The peak's frequency was chosen from the
+/// same data, so the level 1 − α is shared by the `trials` disjoint bands [1/1.1, 1.1] of the range
+/// where a peak could have been found, [5 × the low band's start, ω/2] (Bonferroni). Resolved when
+/// ratio > critical_ratio = F⁻¹(1 − α/trials; ν_peak, ν_low).
+struct PeakTest {
+  double omega0 = 0;                     ///< the peak tested [rad/t_g]
+  double peak_lo = 0, peak_hi = 0;       ///< the peak band [rad/t_g]
+  double low_lo = 0, low_hi = 0;         ///< the low-frequency band [rad/t_g]
+  std::size_t peak_bins = 0, low_bins = 0;
+  double peak_psd = 0, low_psd = 0;      ///< the band means [d² t_g]
+  double dof_peak = 0, dof_low = 0;      ///< their equivalent dof
+  double ratio = 0;                      ///< peak_psd/low_psd (NaN: a band is empty)
+  double trials = 1;                     ///< the Bonferroni factor
+  double level = 0.99;                   ///< 1 − α
+  double critical_ratio = 0;             ///< the threshold ratio must exceed (NaN: a band is empty)
+  double p_value = 1;                    ///< min(1, trials × P(F > ratio)) (NaN: a band is empty)
+  bool resolved = false;
+  std::string why;                       ///< one line: the decision and its numbers, or why no test
+};
+PeakTest test_peak(const Spectrum& s, double omega0, double omega_drive, double level = 0.99);
 
 /// Population standard deviation (A₀ = σ(z_cm), physics.md §6.4) and mean.
 double mean(const std::vector<double>& x);
