@@ -1,6 +1,7 @@
 // lfo-model: the LFO frequency from a run's spectrum beside the models' predictions (libmodel).
 // Thin: parse, call libmodel, print. Exit codes: 0 success, 1 runtime failure, 2 bad input.
 #include <CLI/CLI.hpp>
+#include <gsl/gsl_cdf.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -25,6 +26,7 @@
 
 #include "../common/command_line.hpp"
 #include "../common/phase_json.hpp"
+#include "../common/run_folder.hpp"
 
 namespace {
 
@@ -55,6 +57,19 @@ void write_spectrum(const fs::path& path, const Spectrum& s, const Smoothed& sm,
   lfo::base::write_file_atomic(path, os.str());
 }
 
+/// The averaged Welch estimate with its 95% band per bin (P̂ ν/χ²_ν(0.975), P̂ ν/χ²_ν(0.025)) and ν.
+void write_welch(const fs::path& path, const Spectrum& s, double omega) {
+  std::ostringstream os;
+  os.precision(10);
+  os << "# Welch estimate (docs/model.md, Spectra): " << s.segments << " segments of " << s.length << " samples, dof " << s.dof
+     << " per bin; psd_lo, psd_hi: its 95% interval\n";
+  os << "omega,omega_over_drive,psd,psd_lo,psd_hi,dof\n";
+  const double lo = s.dof / gsl_cdf_chisq_Pinv(0.975, s.dof), hi = s.dof / gsl_cdf_chisq_Pinv(0.025, s.dof);
+  for (std::size_t j = 0; j < s.omega.size(); ++j)
+    os << s.omega[j] << ',' << s.omega[j] / omega << ',' << s.psd[j] << ',' << s.psd[j] * lo << ',' << s.psd[j] * hi << ',' << s.dof << '\n';
+  lfo::base::write_file_atomic(path, os.str());
+}
+
 /// One ensemble as JSON: every quantity with its `_error` (null: unknown), then the pieces.
 nlohmann::json to_json(const EnsembleAnalysis& a) {
   nlohmann::json g;
@@ -68,6 +83,8 @@ nlohmann::json to_json(const EnsembleAnalysis& a) {
   g["omega_f"] = a.omega_f;
   g["omega0_unit"] = "rad/t_g";
   g["resampling"] = a.resampling == Resampling::jackknife ? "jackknife" : "bootstrap";
+  g["error_source"] = a.error_source;  // "runs", "blocks" (one run's record in error_blocks blocks) or "none"
+  g["error_blocks"] = a.error_blocks;
   for (const Quantity& q : a.quantities) {
     g[q.key] = num(q.value);
     if (q.key != "omega0_fft_bin_width") g[q.key + "_error"] = num(q.error);
@@ -83,6 +100,13 @@ nlohmann::json to_json(const EnsembleAnalysis& a) {
   g["acf_max_lag"] = num(a.acf.max_lag);
   g["acf_amplitude"] = num(a.acf.ok ? a.acf.amplitude : NAN);
   g["plateau_ok"] = a.peak.plateau_ok;
+  const PeakTest& t = a.peak_test;
+  g["lfo_test"] = {{"omega0", num(t.omega0)}, {"peak_band", {t.peak_lo, t.peak_hi}}, {"low_band", {t.low_lo, t.low_hi}},
+                   {"peak_bins", t.peak_bins}, {"low_bins", t.low_bins}, {"peak_psd", num(t.peak_psd)}, {"low_psd", num(t.low_psd)},
+                   {"dof_peak", t.dof_peak}, {"dof_low", t.dof_low}, {"ratio", num(t.ratio)}, {"critical_ratio", num(t.critical_ratio)},
+                   {"level", t.level}, {"trials", t.trials}, {"p_value", num(t.p_value)}, {"resolved", t.resolved}, {"why", t.why}};
+  g["welch"] = {{"segment_length", a.welch.length}, {"segment_t_g", static_cast<double>(a.welch.length) * a.welch.dt},
+                {"segments", a.welch.segments}, {"dof", a.welch.dof}, {"window", "hann"}, {"overlap", 0.5}};
   g["m_s_by_g_free"] = a.two_phase.m_s;
   g["g_free"] = a.g_free;
   g["gamma"] = a.gamma;
@@ -93,6 +117,8 @@ nlohmann::json to_json(const EnsembleAnalysis& a) {
   g["ratio_ode_fit"] = num(a.omega0_ode / a.value("omega0_fit"));
   g["omega0_full_equation"] = num(a.omega0_full_equation);
   g["omega0_full_equation_corrected"] = num(a.omega0_full_equation_corrected);
+  g["omega0_full_equation_note"] = a.omega0_full_equation_note;
+  g["omega0_full_equation_corrected_note"] = a.omega0_full_equation_corrected_note;
   g["cushion"] = nlohmann::json::array();
   for (const Cushion& c : a.cushions)
     g["cushion"].push_back({{"fraction", c.fraction}, {"h_cushion", c.h_cushion}, {"zeta_edge", c.zeta_edge},
@@ -108,13 +134,39 @@ struct FitOptions {
 };
 
 /// A sweep folder (DIR/sweep.json, lfo-sim sweep) stands for its finished runs; each run keeps
-/// its point's name and swept keys for the table.
+/// its point's name and swept keys for the table. An ensemble folder (DIR/seed-NNNN/, lfo-sim run
+/// --seeds) stands for its finished members; a note on stderr says which were used and which left
+/// out, and why.
 std::vector<std::string> expand_sweeps(const std::vector<std::string>& dirs, std::map<std::string, nlohmann::json>& point_of) {
   std::vector<std::string> out;
   for (const auto& d : dirs) {
     const fs::path manifest = fs::path(d) / "sweep.json";
     if (!fs::exists(manifest)) {
-      out.push_back(d);
+      const std::vector<fs::path> members = lfo::tools::ensemble_members(d);
+      if (members.empty()) {
+        out.push_back(d);
+        continue;
+      }
+      std::vector<std::string> used, skipped;
+      for (const auto& m : members) {
+        const std::string name = m.filename().string();
+        if (lfo::tools::finished_run(m)) {
+          out.push_back(m.string());
+          used.push_back(name);
+        } else {
+          skipped.push_back(name + (fs::exists(m / "checkpoint.bin") ? " (interrupted)" : " (not finished)"));
+        }
+      }
+      std::string note = "lfo-model: note: " + d + ": an ensemble folder: " + std::to_string(used.size()) + " of " +
+                         std::to_string(members.size()) + " members used";
+      if (!used.empty()) note += " (" + used.front() + (used.size() > 1 ? " … " + used.back() : "") + ")";
+      if (!skipped.empty()) {
+        note += "; left out";
+        for (const auto& k : skipped) note += " " + k;
+        note += " (lfo-sim resume " + d + " finishes them)";
+      }
+      std::cerr << note << "\n";
+      if (used.empty()) throw InputError(d + ": an ensemble folder with no finished member (lfo-sim resume " + d + " finishes them)");
       continue;
     }
     std::ifstream in(manifest);
@@ -169,11 +221,14 @@ int cmd_fit(const std::vector<std::string>& given, FitOptions o) {
     // The averaged spectrum: in the run folder (one run) or beside the ensemble's folders, where
     // that folder is writable; a read-only folder gets none (spectrum_file null, one note).
     g["spectrum_file"] = nullptr;
+    g["spectrum_welch_file"] = nullptr;
     if (!o.no_spectrum) {
       const fs::path where = rs.size() == 1 ? fs::path(rs.front()->dir) : fs::path(rs.front()->dir).parent_path();
       try {
         write_spectrum(where / "spectrum.csv", a.spectrum, a.smoothed, a.omega_f);
         g["spectrum_file"] = (where / "spectrum.csv").string();
+        write_welch(where / "spectrum_welch.csv", a.welch, a.omega_f);
+        g["spectrum_welch_file"] = (where / "spectrum_welch.csv").string();
       } catch (const std::exception& e) {
         std::cerr << "lfo-model: note: no spectrum.csv written (" << e.what() << ")\n";
       }
@@ -219,9 +274,14 @@ int cmd_fit(const std::vector<std::string>& given, FitOptions o) {
     auto pm = [&](const std::string& k) {
       return fmt(val(k)) + (g.contains(k + "_error") && !g[k + "_error"].is_null() ? " ± " + fmt(val(k + "_error")) : std::string(" (error unknown)"));
     };
+    const std::string source = g["error_source"].get<std::string>();
+    const std::string errors = source == "runs"     ? g["resampling"].get<std::string>() + " over the runs"
+                               : source == "blocks" ? "jackknife over " + g["error_blocks"].dump() + " blocks of one run (not ensemble errors)"
+                                                    : "unknown";
     std::cout << "ensemble of " << g["runs"] << " run(s): S = " << fmt(val("S")) << ", A = " << fmt(val("A"))
-              << ", omega_f = " << fmt(val("omega_f")) << " rad/t_g; errors: " << g["resampling"].get<std::string>()
-              << " over runs\n";
+              << ", omega_f = " << fmt(val("omega_f")) << " rad/t_g; errors: " << errors << "\n";
+    std::cout << "  LFO " << (g["lfo_resolved"].get<bool>() ? "resolved" : "NOT resolved") << ": "
+              << g["lfo_test"]["why"].get<std::string>() << "\n";
     std::cout << "  omega0 fit of the spectrum = " << pm("omega0_fit") << " rad/t_g   (Q = " << fmt(val("Q_fit"))
               << "; omega0/omega_f = " << fmt(val("omega0_fit") / val("omega_f")) << ")\n";
     std::cout << "  omega0 autocorrelation     = " << pm("omega0_acf") << " rad/t_g   (tau = " << fmt(val("tau_acf"))
@@ -237,13 +297,19 @@ int cmd_fit(const std::vector<std::string>& given, FitOptions o) {
               << fmt(val("ratio_cushion_fit")) << "   (h_cushion = " << pm("h_cushion") << " d)\n";
     std::cout << "  forced-oscillator ODE = " << fmt(val("omega0_ode")) << "; full equation (paper-literal / sign-corrected) = "
               << fmt(val("omega0_full_equation")) << " / " << fmt(val("omega0_full_equation_corrected")) << " rad/t_g\n";
+    for (const char* k : {"omega0_full_equation", "omega0_full_equation_corrected"})
+      if (g[k].is_null() && !g[std::string(k) + "_note"].get<std::string>().empty())
+        std::cout << "    " << k << " n/a: " << g[std::string(k) + "_note"].get<std::string>() << "\n";
     std::cout << "  diagnostics: gamma_eff = omega0^2 h_g/g = " << pm("gamma_eff") << ", m_g/m_s = " << pm("m_g_over_m_s")
               << " (both = gamma = " << fmt(val("gamma")) << " if the paper's models hold), h_offset = " << pm("h_offset") << " d\n";
     std::cout << "  I0 = " << fmt(val("I0")) << (g["plateau_ok"].get<bool>() ? "" : " (no low-frequency plateau)")
               << ", A0 = " << pm("A0") << " d; rho_g = " << fmt(val("rho_g")) << " d^-3, m_s = " << fmt(val("m_s"))
               << " d^-2, h_g = " << pm("h_g") << " d, m_g = " << fmt(val("m_g")) << " d^-2\n";
     for (const auto& w : g["warnings"]) std::cout << "  note: " << w.get<std::string>() << "\n";
-    if (!g["spectrum_file"].is_null()) std::cout << "  spectrum: " << g["spectrum_file"].get<std::string>() << "\n";
+    if (!g["spectrum_file"].is_null())
+      std::cout << "  spectrum: " << g["spectrum_file"].get<std::string>() << " (periodogram), " << g["spectrum_welch_file"].get<std::string>()
+                << " (Welch, " << g["welch"]["segments"] << " segments of " << fmt(g["welch"]["segment_t_g"].get<double>()) << " t_g, "
+                << fmt(g["welch"]["dof"].get<double>()) << " dof per bin)\n";
   }
   for (const auto& l : laws)
     std::cout << "power law (A = " << fmt(l["A"].get<double>()) << ", " << fmt(l["lx"].get<double>()) << " x "
@@ -331,10 +397,18 @@ struct PredictOptions {
 int cmd_predict(PredictOptions o) {
   nlohmann::json j;
   if (!o.run.empty()) {
-    const RunData r = read_run(o.run);
+    // A run folder, or an ensemble folder: its finished members as one ensemble.
+    std::map<std::string, nlohmann::json> point_of;
+    std::vector<RunData> members;
+    for (const auto& d : expand_sweeps({o.run}, point_of)) members.push_back(read_run(d));
+    if (group_ensembles(members).size() != 1)
+      throw InputError("--run " + o.run + ": its runs are not one ensemble (their configs differ beyond the seed); give one run or one ensemble");
+    std::vector<const RunData*> rs;
+    for (const auto& m : members) rs.push_back(&m);
+    const RunData& r = members.front();
     EnsembleOptions eo;
     eo.gamma = o.gamma;
-    const EnsembleAnalysis a = analyse_ensemble({&r}, eo);
+    const EnsembleAnalysis a = analyse_ensemble(rs, eo);
     auto take = [&](double& x, const char* key) {
       if (std::isnan(x)) x = a.value(key);
     };
@@ -344,7 +418,11 @@ int cmd_predict(PredictOptions o) {
     if (std::isnan(o.A)) o.A = r.amplitude;
     o.g = r.g;
     j["run"] = o.run;
+    j["runs"] = members.size();
     for (const char* k : {"omega0_fft", "omega0_fit", "omega0_acf", "tau_acf", "Q_fit", "Q_acf"}) j[k] = num(a.value(k));
+    j["omega0_fit_error"] = num(a.at("omega0_fit").error);
+    j["error_source"] = a.error_source;
+    j["lfo_resolved"] = a.lfo_resolved;
     j["warnings"] = a.warnings;
   }
   for (auto [name, v] : {std::pair{"--rho-g", o.rho_g}, std::pair{"--m-s", o.m_s}, std::pair{"--h-g", o.h_g}})
