@@ -183,6 +183,14 @@ class Reader {
     if (!n->is_boolean()) fail(std::string(full) + " must be true or false, got " + show(*n));
     return n->value<bool>().value();
   }
+  /// true, false or "auto" (nullopt); absent: `def`.
+  std::optional<bool> boolean_or_auto(std::string_view full, std::optional<bool> def) const {
+    const toml::node* n = node(full);
+    if (!n) return def;
+    if (n->is_boolean()) return n->value<bool>().value();
+    if (n->is_string() && *n->value<std::string>() == "auto") return std::nullopt;
+    fail(std::string(full) + " must be true, false or \"auto\", got " + show(*n));
+  }
   std::vector<double> numbers(std::string_view full, std::vector<double> def, std::size_t min_len, std::size_t max_len) const {
     const KeySpec& k = spec(full);
     return numbers(full, std::move(def), k.lo, k.hi, k.lo_open, min_len, max_len);
@@ -527,7 +535,13 @@ Params parse_config(std::string_view toml_text, std::span<const std::string> ove
   p.engine.neighbours = r.choice("engine.neighbours", NeighbourSearch::lists, kNeighbours);
   p.engine.neighbour_shell = r.number("engine.neighbour_shell");
   p.engine.check_invariants = r.boolean("engine.check_invariants", EngineParams{}.check_invariants);
-  p.engine.riding = r.boolean("engine.riding");
+  // engine.riding: true, false or "auto" (the default), which resolve() decides.
+  if (const std::optional<bool> riding = r.boolean_or_auto("engine.riding", std::nullopt)) {
+    p.engine.riding = *riding;
+  } else {
+    p.engine.riding = false;
+    p.engine.riding_choice.automatic = true;
+  }
   p.engine.ride_speed = r.number("engine.ride_speed");
   p.engine.ride_gap = r.number("engine.ride_gap");
 

@@ -6,12 +6,20 @@ endfunction()
 
 file(MAKE_DIRECTORY ${WORK})
 expect_exit(ok 0 "" check)
-# A bed resting on the floor: check says what it costs (issue #12 item 1), and the Leidenfrost
-# default says nothing of it.
-expect_command(0 "below Gamma = 1.233701 it never leaves the floor; engine.riding = true bounds that" FALSE ${LFO_SIM} check --set drive.strength=1.2)
-expect_command(0 "with engine.riding it rides with the floor" FALSE ${LFO_SIM} check --set drive.strength=1.2 --set engine.riding=true)
-expect_command(0 "engine.riding = true cuts it" FALSE ${LFO_SIM} check --set drive.strength=1.5)
+# A bed resting on the floor: check says what it costs (issue #12 item 1) and which way
+# engine.riding = "auto" (the default) went and why (issue #21 item 4); the Leidenfrost default
+# says nothing of a resting bed.
+expect_command(0 "engine.riding = \"auto\": on: Gamma = 1.2 < 1.973921" FALSE ${LFO_SIM} check --set drive.strength=1.2)
+expect_command(0 "with engine.riding it rides with the floor" FALSE ${LFO_SIM} check --set drive.strength=1.2)
+expect_command(0 "below Gamma = 1.233701 it never leaves the floor; engine.riding = true bounds that" FALSE ${LFO_SIM} check --set drive.strength=1.2 --set engine.riding=false)
+expect_command(0 "engine.riding = true cuts it" FALSE ${LFO_SIM} check --set drive.strength=1.5 --set engine.riding=false)
+expect_command(0 "engine.riding = \"auto\": off: Gamma = 2 >= 1.973921" FALSE ${LFO_SIM} check --set drive.strength=2)
 expect_command(0 "collision.tc = 1e-4 costs 2-16x fewer events" FALSE ${LFO_SIM} check --set drive.strength=2)
+file(WRITE ${WORK}/undriven.toml "[box]\nlx = 5\nly = 5\n[particles]\nn = 50\n[drive]\nshape = \"none\"\n[run]\nduration = 60\n")
+expect_command(0 "engine.riding = \"auto\": on: no drive" FALSE ${LFO_SIM} check ${WORK}/undriven.toml)
+expect_command(0 "engine.riding = \"auto\": on: Gamma = 1.5 < 1.6" FALSE ${LFO_SIM} check --set drive.shape=sine --set drive.strength=1.5)
+expect_command(0 "engine.riding = \"auto\": off: riding needs engine.neighbours" FALSE ${LFO_SIM} check --set drive.strength=1.2 --set engine.neighbours=cells)
+expect_exit(riding_value 2 "engine.riding must be true, false or \"auto\"" check --set engine.riding=sometimes)
 # Riding needs neighbour lists: refused with cells, naming both keys.
 expect_exit(riding_cells 2 "engine.riding = true needs engine.neighbours = \"lists\"" check --set engine.riding=true --set engine.neighbours=cells)
 expect_command(0 "" FALSE ${LFO_SIM} check)

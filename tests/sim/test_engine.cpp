@@ -43,6 +43,10 @@ tc = 1e-6
 [run]
 duration = 175.0
 sample_interval = 1.0
+[engine]
+# T3 tests the TC model, which riding (engine.riding = "auto" turns it on without a drive) ends
+# once the ball is slow: TEST(EngineTc, DropTestWithRidingByDefault) below.
+riding = false
 )";
 
 /// Dissipative floor impacts of a ball dropped from rest with its bottom 10 above a fixed floor.
@@ -86,6 +90,22 @@ TEST(EngineTc, DropTestCountsDissipativeImpacts) {
   EXPECT_LT(a.energy_late_drift, 1e-12);  // elastic bounces of 1e-6 t_g: round-off only
   EXPECT_NEAR(static_cast<double>(drop(0.5, 1e-6, 14.0).dissipative), 24.0, 1.0);
   EXPECT_NEAR(static_cast<double>(drop(0.95, 1e-4, 175.0).dissipative), 223.0, 1.0);
+}
+
+TEST(EngineTc, DropTestWithRidingByDefault) {
+  // The same drop with engine.riding = "auto" (on: no drive). The ball rides from the first
+  // impact that leaves it slower than ride_speed = 0.01: e_n^k √20 < 0.01 first at
+  // k = 119 (0.95^119 √20 = 0.009992; 0.95^118 √20 = 0.010518), and no event follows but samples.
+  const Params p = params(kDrop, {"engine.riding=auto", "run.duration=200"});
+  ASSERT_TRUE(p.engine.riding);
+  Simulation sim(p, one_particle({2.5, 2.5, 10.5}));
+  sim.advance_to(175.0);  // past t_∞ = √20 (1 + 2 e_n/(1 − e_n)) = 174.4
+  const Statistics s = sim.statistics();
+  EXPECT_EQ(s.floor_collisions - s.tc_elastic, 119u);
+  EXPECT_EQ(sim.riders(), 1u);
+  sim.advance_to(200.0);
+  EXPECT_EQ(sim.statistics().floor_collisions, s.floor_collisions);
+  EXPECT_NEAR(sim.position(0).z, 0.5, 1e-9);  // at rest on the floor
 }
 
 TEST(EngineFloor, E2BiparabolicContactThroughTheLoop) {

@@ -299,3 +299,69 @@ TEST(RidingCompatibility, ACheckpointOfAnEarlierLfoResumes) {
   EXPECT_THROW(io::read_checkpoint(dir, c, rc, to_toml(q)), io::CheckpointError);
   std::filesystem::remove_all(dir);
 }
+
+TEST(RidingAuto, DecidesOnEachDriveAndRecordsTheChoice) {
+  // engine.riding = "auto" (the default): on where a bed rests (no drive; Γ below 1.6 × the
+  // lift-off Γ, π²/8 on the bi-parabolic floor and 1 on the sine floor), off where it flies, where
+  // nothing dissipates, without a floor and with cells; true/false keep their meaning.
+  const auto riding = [](const char* toml, std::vector<std::string> sets) {
+    const Params p = parse_config(toml, sets, "test");
+    EXPECT_TRUE(p.engine.riding_choice.automatic || sets.back().rfind("engine.riding=", 0) == 0);
+    return p.engine.riding;
+  };
+  const char* undriven = R"([box]
+lx = 5
+ly = 5
+[particles]
+n = 50
+[drive]
+shape = "none"
+[run]
+duration = 60
+)";
+  EXPECT_TRUE(riding(undriven, {"run.duration=60"}));
+  EXPECT_FALSE(riding(undriven, {"engine.riding=false"}));
+  EXPECT_FALSE(riding(undriven, {"collision.normal_restitution=1", "wall_collision.normal_restitution=1"}));  // elastic: never rests
+  EXPECT_FALSE(riding(undriven, {"engine.neighbours=cells"}));  // riding needs lists; auto never refuses
+  const std::string column_text(default_config_text());
+  const char* column = column_text.c_str();  // A = 1: S = Γ
+  const double lift = std::numbers::pi * std::numbers::pi / 8;
+  EXPECT_TRUE(riding(column, {"drive.strength=1.2"}));
+  EXPECT_TRUE(riding(column, {"drive.strength=" + std::to_string(1.6 * lift - 1e-3)}));
+  EXPECT_FALSE(riding(column, {"drive.strength=" + std::to_string(1.6 * lift + 1e-3)}));
+  EXPECT_FALSE(riding(column, {"drive.strength=400"}));  // the built-in column flies
+  EXPECT_TRUE(riding(column, {"drive.strength=16", "engine.riding=true"}));
+  EXPECT_TRUE(riding(column, {"drive.shape=sine", "drive.strength=1.55"}));
+  EXPECT_FALSE(riding(column, {"drive.shape=sine", "drive.strength=1.65"}));
+  // The resolved config records the decision: it runs the same engine when read back.
+  const Params p = default_config(std::vector<std::string>{"drive.strength=1.2"});
+  const Params q = parse_config(to_toml(p), {}, "resolved");
+  EXPECT_FALSE(q.engine.riding_choice.automatic);
+  EXPECT_TRUE(q.engine.riding);
+  EXPECT_EQ(p, q);
+  // A flying bed keeps its key and its resolved config (riding off is the engine without riding).
+  EXPECT_EQ(ensemble_key(default_config()), ensemble_key(default_config(std::vector<std::string>{"engine.riding=false"})));
+  EXPECT_EQ(to_toml(default_config()), to_toml(default_config(std::vector<std::string>{"engine.riding=false"})));
+  EXPECT_THROW(parse_config(column, std::vector<std::string>{"engine.riding=sometimes"}, "test"), ConfigError);
+}
+
+TEST(RidingAuto, TheUndrivenColumnComesToRestByDefault) {
+  // The undriven 5 × 5 column with the default config (no engine.riding key): auto turns riding
+  // on, every particle rides by t = 40 in the event bound of the explicit case above.
+  const Params p = parse_config(R"([box]
+lx = 5
+ly = 5
+[particles]
+n = 50
+[drive]
+shape = "none"
+[run]
+duration = 60
+sample_interval = 1
+)", {}, "test");
+  ASSERT_TRUE(p.engine.riding);
+  Simulation sim(p);
+  sim.advance_to(40.0);
+  EXPECT_EQ(sim.riders(), sim.size());
+  EXPECT_LT(sim.statistics().events, 3'000'000u);
+}

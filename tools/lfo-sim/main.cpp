@@ -33,6 +33,7 @@
 #include "lfo/sim/simulation.hpp"
 
 #include "../common/command_line.hpp"
+#include "../common/run_folder.hpp"
 #include "../common/phase_json.hpp"
 #include "lfo/model/models.hpp"
 #include "lfo/model/run_data.hpp"
@@ -84,6 +85,8 @@ void print_derived(const Params& p) {
   }
   // A bed resting on the floor costs the TC model's rate (docs/performance.md, "a bed at rest";
   // issue #12 item 1): say so before a long run is started.
+  if (p.engine.riding_choice.automatic)
+    std::cout << "#   engine.riding = \"auto\": " << lfo::sim::riding_auto_decision(p).why << " (docs/engine.md, \"Riding\")\n";
   const bool floor = p.box.z == lfo::sim::ZBoundary::open && p.gravity.g > 0;
   const bool moving = p.drive.shape != lfo::sim::DriveShape::none;
   if (floor && (!moving || d.gamma < 2.5)) {
@@ -498,7 +501,7 @@ int cmd_run(const RunOptions& o) {
   return run_jobs(jobs, std::min<int>(o.jobs, static_cast<int>(jobs.size())), o.quiet, o.json);
 }
 
-bool finished_run(const fs::path& d) { return fs::exists(d / "summary.json") && fs::exists(d / "run.h5") && !fs::exists(d / "checkpoint.bin"); }
+using lfo::tools::finished_run;
 
 /// The job that completes the run folder `d`: from its checkpoint, or from the start when it was
 /// stopped before its first one (config.toml only; the run is then repeated bit for bit).
@@ -539,12 +542,8 @@ int cmd_resume(const std::string& dir, int threads, bool quiet, bool json) {
     if (finished_run(d)) throw BadInput("'" + dir + "' has finished (summary.json is there); nothing to resume");
     jobs.push_back(resume_job(d));
   } else {
-    std::vector<fs::path> members;
-    for (const auto& e : fs::directory_iterator(d))
-      if (e.is_directory() && e.path().filename().string().rfind("seed-", 0) == 0 && fs::exists(e.path() / "config.toml"))
-        members.push_back(e.path());
+    const std::vector<fs::path> members = lfo::tools::ensemble_members(d);
     if (members.empty()) throw BadInput("'" + dir + "' is not a run folder (no config.toml) and not an ensemble (no seed-*/config.toml)");
-    std::sort(members.begin(), members.end());
     std::size_t done = 0;
     for (const auto& m : members) {
       if (finished_run(m)) {

@@ -144,6 +144,14 @@ struct EngineParams {
   bool riding = false;
   double ride_speed = 0.01;  ///< speed [√(g d)] below which a supported particle rides, and above which a strike wakes a rider
   double ride_gap = 0.01;    ///< gap [d] within which a neighbour, the floor or a wall counts as a support
+  /// How `riding` was chosen: given (true/false), or "auto" (engine.riding's default), which
+  /// resolve() turns into `riding` (riding_auto_decision). It compares equal always: two configs
+  /// that run the same engine are the same run, however `riding` was chosen.
+  struct RidingChoice {
+    bool automatic = false;
+    bool operator==(const RidingChoice&) const { return true; }
+  };
+  RidingChoice riding_choice;
 
   bool operator==(const EngineParams&) const = default;
 };
@@ -195,6 +203,20 @@ struct Params {
 /// Checks cross-parameter constraints and fills `p.derived`. Throws ConfigError (config.hpp)
 /// naming the key and the allowed range when something is inconsistent.
 void resolve(Params& p);
+
+/// engine.riding = "auto" [PROPOSAL, docs/engine.md "Riding"]: on where a bed comes to rest on the
+/// floor, off where it flies. On when there is a floor under gravity, neighbour lists (riding's
+/// engine), dissipation (e_n < 1 for particles or walls: an elastic gas never rests), and no drive
+/// or Γ < kRidingAutoMargin × the lift-off Γ (π²/8 bi-parabolic, 1 sine; physics.md §2). The
+/// margin 1.6 is measured (docs/performance.md, "Riding"): at Γ = 1.5 (1.2× lift-off) riding
+/// cuts the column's events 35-48×, at Γ = 2 (1.6×) only 1.5-1.7×, at Γ = 3 it costs 0.8×.
+/// `why` is one line for lfo-sim check.
+inline constexpr double kRidingAutoMargin = 1.6;
+struct RidingDecision {
+  bool on = false;
+  std::string why;
+};
+RidingDecision riding_auto_decision(const Params& p);
 
 /// For running the configured window to its end (lfo-sim check, run, resume): refuses a t_end at
 /// which double precision no longer resolves 1% of collision.tc (physics.md §5). Not part of
