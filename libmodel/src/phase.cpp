@@ -233,6 +233,7 @@ PhaseIndicators phase_indicators(const PhaseData& d, const PhaseThresholds& t) {
     }
     ind.persistent_windows = best;
   }
+  ind.windows = static_cast<int>(W);
 
   // Period doubling: of the bed as a whole (the lag-1 correlation of its stroboscopic mean
   // height), and C2 of its x-profile with the dominant x-mode (undulations).
@@ -335,8 +336,13 @@ PhaseResult classify(const PhaseIndicators& ind, double lx, const PhaseThreshold
   if (ind.phi_max < t.gas_phi_max && ind.density_inversion < t.gas_di) {
     r.phase = Phase::gas, r.rule = "1 gas: phi_max < gas_phi_max and DI < gas_di";
   } else if (wide && ind.mean_flow > t.convection_mean_flow && ind.inhomogeneity > t.convection_h && ind.rolls >= 1 &&
-             ind.persistent_windows >= t.convection_windows) {
-    r.phase = Phase::convection, r.rule = "2 convection: K_mf, H above, R >= 1 in >= convection_windows consecutive windows";
+             ind.persistent_windows >= (ind.windows > 0 ? std::min(t.convection_windows, ind.windows) : t.convection_windows)) {
+    // A run shorter than convection_windows windows: every window it has must convect with one R.
+    r.phase = Phase::convection;
+    r.rule = ind.windows <= 0 || ind.windows >= t.convection_windows
+                 ? "2 convection: K_mf, H above, R >= 1 in >= convection_windows consecutive windows"
+                 : "2 convection: K_mf, H above, R >= 1 in all " + std::to_string(ind.windows) + " of the run's windows (fewer than convection_windows = " +
+                       std::to_string(t.convection_windows) + ": persistence not tested; a longer run tests it)";
   } else if (ind.c2_flight < t.undulation_c2 && ind.x_mode >= 1 && ind.x_mode_share > t.undulation_mode_share) {
     r.phase = Phase::undulations, r.rule = "3 undulations: C2 one flight apart < undulation_c2 with a dominant x-mode";
   } else if (ind.density_inversion > t.leidenfrost_di && ind.lift > t.leidenfrost_lift && ind.phi_bot_max < t.leidenfrost_phi_bot &&

@@ -35,7 +35,7 @@ TEST(PhaseRules, EachRuleOnItsOwnIndicators) {
   EXPECT_EQ(classify(conv, 20.0).phase, Phase::convection);
   // H is not meaningful below l_x = 10: a column never convects.
   EXPECT_NE(classify(conv, 5.0).phase, Phase::convection);
-  conv.persistent_windows = 1;  // one window only: not persistent
+  conv.persistent_windows = 1, conv.windows = 5;  // one window of five: not persistent
   EXPECT_NE(classify(conv, 20.0).phase, Phase::convection);
 
   PhaseIndicators und = leidenfrost();
@@ -197,3 +197,40 @@ TEST(PhaseIndicatorsFromData, RefusesARunWithoutTheObserver) {
 }
 
 }  // namespace
+
+namespace {
+/// Two counter-rotating roll pairs over l_x = 40 (V_z = U sin(2πx/20): R = 3) in a layer whose
+/// density varies across x (H = 0.5/√2 ≈ 0.35 > 0.15): convection in every window; `windows` of them.
+PhaseData convecting(std::size_t windows) {
+  PhaseData d = constructed(40, 0.9, [](double x) { return 0.5 * std::sin(2 * std::numbers::pi * x / 20.0); });
+  const std::size_t plane = d.rows * d.nx;
+  for (std::size_t w = 0; w < 3; ++w)
+    for (std::size_t iz = 10; iz < 13; ++iz)
+      for (std::size_t ix = 0; ix < d.nx; ++ix)
+        d.density[w * plane + iz * d.nx + ix] *= 1 + 0.5 * std::sin(2 * std::numbers::pi * (static_cast<double>(ix) + 0.5) / 40.0);
+  d.window_samples.resize(windows);
+  for (auto* v : {&d.density, &d.vx, &d.vy, &d.vz, &d.temperature}) v->resize(windows * plane);
+  return d;
+}
+}  // namespace
+
+TEST(PhaseShortRuns, AOneWindowRunOfAConvectingBoxIsConvection) {
+  // The persistence rule needs 2 consecutive windows; a run with one is judged on the one it has,
+  // and phase_rule says the persistence was not tested (issue #21 item 5).
+  const PhaseResult one = classify(convecting(1));
+  EXPECT_EQ(one.phase, Phase::convection) << one.rule;
+  EXPECT_EQ(one.indicators.windows, 1);
+  EXPECT_NE(one.rule.find("persistence not tested"), std::string::npos) << one.rule;
+  const PhaseResult three = classify(convecting(3));
+  EXPECT_EQ(three.phase, Phase::convection);
+  EXPECT_EQ(three.indicators.persistent_windows, 3);
+  EXPECT_EQ(three.rule.find("not tested"), std::string::npos) << three.rule;
+  // With convection_windows = 3, a two-window run is judged on both; a one-window run whose only
+  // window does not convect is not convection.
+  PhaseThresholds t;
+  t.convection_windows = 3;
+  EXPECT_EQ(classify(convecting(2), t).phase, Phase::convection);
+  PhaseData still = convecting(1);
+  for (double& v : still.vz) v = 0.0;
+  EXPECT_NE(classify(still).phase, Phase::convection);
+}

@@ -27,6 +27,7 @@ inline nlohmann::json phase_indicators_json(const lfo::model::PhaseIndicators& i
           {"mean_flow", num(i.mean_flow)},
           {"rolls", i.rolls},
           {"persistent_windows", i.persistent_windows},
+          {"windows", i.windows},
           {"window_mean_flow", nums(i.window_mean_flow)},
           {"window_inhomogeneity", nums(i.window_inhomogeneity)},
           {"window_rolls", i.window_rolls},

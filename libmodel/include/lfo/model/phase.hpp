@@ -50,6 +50,7 @@ struct PhaseIndicators {
   std::vector<double> window_mean_flow, window_inhomogeneity;  ///< per window
   std::vector<int> window_rolls;
   int persistent_windows = 0;  ///< longest run of consecutive convective windows with the same R
+  int windows = 0;             ///< the run's phase windows (output.phase_window each); 0: unknown (then as many as the rules need)
   double c2 = nan;          ///< period-doubling correlation ⟨δh(x,n) δh(x,n+1)⟩/⟨δh²⟩ (physics.md §8)
   double c2_2t = nan;       ///< the same two periods apart, ⟨δh(x,n) δh(x,n+2)⟩/⟨δh²⟩
   double c2_flight = nan;   ///< one flight apart: c2_2t for a bed bouncing with period 2T (bed_doubling < −0.5), else c2 [PROPOSAL: §8 uses c2]
@@ -66,7 +67,9 @@ struct PhaseThresholds {
   double gas_di = 1.2;                ///< gas: DI below
   double convection_mean_flow = 0.01; ///< convection: K_mf above (tuned; §8: 0.05)
   double convection_h = 0.15;         ///< convection: H above
-  int convection_windows = 2;         ///< convection: consecutive windows with the same R ≥ 1
+  /// convection: consecutive windows with the same R ≥ 1. A run with fewer windows than this is
+  /// judged on all the windows it has, and phase_rule says that the persistence was not tested.
+  int convection_windows = 2;
   double undulation_c2 = -0.5;        ///< undulations: C2 one flight apart (c2_flight) below
   double undulation_mode_share = 0.3; ///< undulations: the dominant x-mode's power share above (tuned)
   double leidenfrost_di = 2.0;        ///< Leidenfrost: DI above
