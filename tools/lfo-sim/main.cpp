@@ -203,7 +203,7 @@ struct Job {
 /// Files an lfo run folder holds; --force removes exactly these before a new run.
 void clear_run_folder(const fs::path& dir) {
   for (const char* f : {"config.toml", "run.h5", "summary.json", "profile_lab.csv", "profile_floor.csv",
-                        "profile_centred.csv", "checkpoint.bin", "final_state.bin"})
+                        "profile_centred.csv", "checkpoint.bin", "final_state.bin", "spectrum.csv", "spectrum_welch.csv"})
     fs::remove(dir / f);
   // Temporary files of an earlier writer that died mid-write (".NAME.PID.tmp", lfo/base/files.hpp).
   for (const auto& e : fs::directory_iterator(dir)) {
@@ -490,10 +490,17 @@ int cmd_run(const RunOptions& o) {
     if (fs::exists(j->dir / "config.toml") && !o.force)
       throw BadInput("output folder '" + j->dir.string() + "' holds a run (use --force to overwrite, or lfo-sim resume)");
   if (fs::exists(root) && !fs::is_directory(root)) throw BadInput("--out '" + out + "' exists and is not a folder");
+  // An ensemble's folder is not a run: a single run there would be read in place of the members.
+  const bool root_is_run = !seeds.empty() && fs::exists(root / "config.toml");
+  if (root_is_run && !o.force)
+    throw BadInput("output folder '" + root.string() + "' holds a single run; an ensemble needs a folder of its own (use --force to replace the run)");
+  std::unique_ptr<FolderLock> root_lock;
+  if (root_is_run) root_lock = std::make_unique<FolderLock>(root);
   for (auto& j : jobs) {  // every lock first: a live writer anywhere refuses the whole command
     fs::create_directories(j->dir);
     j->lock = std::make_unique<FolderLock>(j->dir);
   }
+  if (root_is_run) clear_run_folder(root);
   for (auto& j : jobs) {
     clear_run_folder(j->dir);
     lfo::sim::io::write_file_atomic(j->dir / "config.toml", j->config_toml);
