@@ -35,9 +35,11 @@ duration = 1e9
 sample_interval = 1e9
 )";
 
-Simulation ball(const char* shape, double gamma, double e, double tc, double t0, double z, double vz) {
+/// The ball; `riding`: engine.riding's value ("auto", the default, or "true"/"false").
+Simulation ball(const char* shape, double gamma, double e, double tc, double t0, double z, double vz, const char* riding = "auto") {
   const Params p = params(kBall, {std::string("drive.shape=") + shape, "drive.gamma=" + fmt(gamma, 17),
-                                  "collision.normal_restitution=" + fmt(e, 17), "collision.tc=" + fmt(tc, 17)});
+                                  "collision.normal_restitution=" + fmt(e, 17), "collision.tc=" + fmt(tc, 17),
+                                  std::string("engine.riding=") + riding});
   ParticleStates s;
   s.r = {{1.5, 1.5, z}};
   s.v = {{0.0, 0.0, vz}};
@@ -82,23 +84,28 @@ std::vector<Flight> flights(Simulation& sim, double periods, double dt, double m
 
 TEST(ValidationT8, BallRestsBelowLiftOffAndLeavesAboveIt) {
   // Bi-parabolic: a resting ball stays for Γ < π²/8 = 1.2337 (Γ = 1.2); sine: it leaves for Γ > 1.
-  // Start at the plate's lowest point (t = 3T/4, v_w = 0), at rest on it. t_c = 1e-4 for the long rest.
-  for (const char* shape : {"biparabolic", "sine"}) {
-    const double T = 2 * kPi / std::sqrt(1.2);
-    Simulation sim = ball(shape, 1.2, 0.5, 1e-4, 0.75 * T, -1.0 + 0.5, 0.0);
-    double max_gap = 0;
-    for (int k = 0; k < 20 * 200; ++k) {
-      sim.advance_to(sim.time() + T / 200);
-      max_gap = std::max(max_gap, sim.position(0).z - 0.5 - sim.drive().at(sim.time()).z);
+  // Start at the plate's lowest point (t = 3T/4, v_w = 0), at rest on it. t_c = 1e-4 for the long
+  // rest. Twice: with riding off (the resting-contact guard holds the ball: T8 as the spec
+  // defines it) and with the default engine.riding = "auto" (on at Γ = 1.2 < 1.97 and, on the
+  // sine floor, 1.2 < 1.6: the ball rides where it rests and leaves where the floor falls away
+  // faster than g).
+  for (const char* riding : {"false", "auto"})
+    for (const char* shape : {"biparabolic", "sine"}) {
+      const double T = 2 * kPi / std::sqrt(1.2);
+      Simulation sim = ball(shape, 1.2, 0.5, 1e-4, 0.75 * T, -1.0 + 0.5, 0.0, riding);
+      double max_gap = 0;
+      for (int k = 0; k < 20 * 200; ++k) {
+        sim.advance_to(sim.time() + T / 200);
+        max_gap = std::max(max_gap, sim.position(0).z - 0.5 - sim.drive().at(sim.time()).z);
+      }
+      figure("T8", std::string(shape) + " Gamma=1.2 riding=" + riding + " max_gap=" + fmt(max_gap, 3) +
+                       " guard=" + std::to_string(sim.statistics().resting_guard) + " rides=" + std::to_string(sim.statistics().rides));
+      if (std::string(shape) == "biparabolic") {
+        EXPECT_LT(max_gap, 1e-6) << "stays on the plate";
+      } else {
+        EXPECT_GT(max_gap, 1e-3) << "lifts off (the discriminating case)";
+      }
     }
-    figure("T8", std::string(shape) + " Gamma=1.2 max_gap=" + fmt(max_gap, 3) + " guard=" +
-                     std::to_string(sim.statistics().resting_guard));
-    if (std::string(shape) == "biparabolic") {
-      EXPECT_LT(max_gap, 1e-6) << "stays on the plate";
-    } else {
-      EXPECT_GT(max_gap, 1e-3) << "lifts off (the discriminating case)";
-    }
-  }
 }
 
 TEST(ValidationT8, LiftOffPhaseAndSpeedAtGamma2) {
