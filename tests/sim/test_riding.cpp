@@ -34,7 +34,7 @@ double rider_gap(const Drive& d, double t0, const Vec3& ri, const Vec3& vi, doub
 // The undriven column of issue #12 item 1: 5 × 5 (walls a whole number of diameters apart), N = 50,
 // rough, e = 0.95, dropped from the lattice; without riding it dies at t ≈ 21 of a jammed floor
 // row (docs/performance.md).
-const char* kSettle = R"(
+const std::string kUndriven = R"(
 [box]
 lx = 5
 ly = 5
@@ -45,9 +45,8 @@ shape = "none"
 [run]
 duration = 60
 sample_interval = 1
-[engine]
-riding = true
 )";
+const std::string kSettle = kUndriven + "[engine]\nriding = true\n";
 
 Params settle(std::vector<std::string> sets = {}) { return parse_config(kSettle, sets, "test"); }
 
@@ -309,17 +308,7 @@ TEST(RidingAuto, DecidesOnEachDriveAndRecordsTheChoice) {
     EXPECT_TRUE(p.engine.riding_choice.automatic || sets.back().rfind("engine.riding=", 0) == 0);
     return p.engine.riding;
   };
-  const char* undriven = R"([box]
-lx = 5
-ly = 5
-[particles]
-n = 50
-[drive]
-shape = "none"
-[run]
-duration = 60
-)";
-  EXPECT_TRUE(riding(undriven, {"run.duration=60"}));
+  const char* undriven = kUndriven.c_str();  EXPECT_TRUE(riding(undriven, {"run.duration=60"}));
   EXPECT_FALSE(riding(undriven, {"engine.riding=false"}));
   EXPECT_FALSE(riding(undriven, {"collision.normal_restitution=1", "wall_collision.normal_restitution=1"}));  // elastic: never rests
   EXPECT_FALSE(riding(undriven, {"engine.neighbours=cells"}));  // riding needs lists; auto never refuses
@@ -348,17 +337,7 @@ duration = 60
 TEST(RidingAuto, TheUndrivenColumnComesToRestByDefault) {
   // The undriven 5 × 5 column with the default config (no engine.riding key): auto turns riding
   // on, every particle rides by t = 40 in the event bound of the explicit case above.
-  const Params p = parse_config(R"([box]
-lx = 5
-ly = 5
-[particles]
-n = 50
-[drive]
-shape = "none"
-[run]
-duration = 60
-sample_interval = 1
-)", {}, "test");
+  const Params p = parse_config(kUndriven, {}, "test");
   ASSERT_TRUE(p.engine.riding);
   Simulation sim(p);
   sim.advance_to(40.0);
