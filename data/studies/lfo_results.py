@@ -21,6 +21,16 @@ def read_spectrum(path):
     return np.array(raw), np.array(smooth)
 
 
+def read_welch(path):
+    """lfo-model's spectrum_welch.csv: a dict of arrays omega [rad/t_g], omega_over_drive, psd,
+    psd_lo, psd_hi (its 95% interval) [d² t_g] and dof (docs/model.md, "Spectra")."""
+    with open(path) as f:
+        rows = [line.strip() for line in f if line.strip() and not line.startswith("#")]
+    names = rows[0].split(",")
+    values = np.array([[float(x) for x in r.split(",")] for r in rows[1:]])
+    return {k: values[:, i] for i, k in enumerate(names)}
+
+
 def study_arguments(description, script):
     """The study scripts' command line: SWEEP_DIR... --lfo-model PATH --out DIR, each sweep folder
     checked (a folder without sweep.json exits with one line naming it)."""

@@ -33,8 +33,18 @@ endif()
 if(w0 LESS 0.05 OR w0 GREATER 5 OR wc LESS 0.05 OR wc GREATER 5)
   message(FATAL_ERROR "implausible omega0: fft ${w0}, continuum ${wc}")
 endif()
-if(NOT EXISTS ${WORK}/e/spectrum.csv)
-  message(FATAL_ERROR "the ensemble's averaged spectrum was not written")
+if(NOT EXISTS ${WORK}/e/spectrum.csv OR NOT EXISTS ${WORK}/e/spectrum_welch.csv)
+  message(FATAL_ERROR "the ensemble's averaged spectra were not written")
+endif()
+# The Python readers (data/studies/lfo_results.py) read both; the Welch band holds its estimate.
+if(EXISTS /usr/bin/python3)
+  file(WRITE ${WORK}/readers.py "import sys\nsys.path.insert(0, '${CMAKE_CURRENT_LIST_DIR}/../../data/studies')\n"
+       "from lfo_results import read_spectrum, read_welch\n"
+       "raw, sm = read_spectrum('${WORK}/e/spectrum.csv')\nw = read_welch('${WORK}/e/spectrum_welch.csv')\n"
+       "assert len(raw) > 100 and len(sm) > 10 and len(w['omega']) > 10\n"
+       "assert (w['psd_lo'] < w['psd']).all() and (w['psd'] < w['psd_hi']).all() and (w['dof'] > 2).all()\n"
+       "print('readers ok')\n")
+  expect_exit(0 "readers ok" /usr/bin/python3 ${WORK}/readers.py)
 endif()
 # Every key of the fitted ω₀ and the diagnostics is in --json (issue #11); errors of the three-run
 # ensemble exist (jackknife), those of one run are null, never 0.

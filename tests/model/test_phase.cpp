@@ -234,3 +234,18 @@ TEST(PhaseShortRuns, AOneWindowRunOfAConvectingBoxIsConvection) {
   for (double& v : still.vz) v = 0.0;
   EXPECT_NE(classify(still).phase, Phase::convection);
 }
+
+TEST(PhaseShortRuns, TheOtherRulesNeedOneWindow) {
+  // A floating layer without flow (Leidenfrost) and the same at a gas's density: one window or
+  // three, the same label (only the convection rule reads windows; the kurtosis takes the
+  // smallest over as many parts as there are windows, here none to take).
+  for (std::size_t w : {1u, 3u}) {
+    PhaseData d = constructed(40, 0.9, [](double) { return 0.0; });
+    const std::size_t plane = d.rows * d.nx;
+    d.window_samples.resize(w);
+    for (auto* v : {&d.density, &d.vx, &d.vy, &d.vz, &d.temperature}) v->resize(w * plane);
+    EXPECT_EQ(classify(d).phase, Phase::leidenfrost) << w << " windows: " << classify(d).rule;
+    for (auto& p : d.phi_floor.value) p = 0.05;  // no dense region: φ_max = 0.05, DI = 1
+    EXPECT_EQ(classify(d).phase, Phase::gas) << w << " windows: " << classify(d).rule;
+  }
+}

@@ -49,7 +49,8 @@ nlohmann::json num(const std::optional<double>& x) { return x ? num(*x) : nlohma
 void write_spectrum(const fs::path& path, const Spectrum& s, const Smoothed& sm, double omega) {
   std::ostringstream os;
   os.precision(10);
-  os << "# omega [rad/t_g], omega/omega_drive, psd [d^2 t_g]; smoothed rows follow after a blank line\n";
+  os << "# omega [rad/t_g], omega/omega_drive, psd [d^2 t_g] (periodogram, " << s.dof
+     << " degrees of freedom per bin); smoothed rows follow after a blank line\n";
   os << "omega,omega_over_drive,psd\n";
   for (std::size_t j = 0; j < s.omega.size(); ++j) os << s.omega[j] << ',' << s.omega[j] / omega << ',' << s.psd[j] << '\n';
   os << "\nomega,omega_over_drive,psd_smoothed\n";
