@@ -293,7 +293,10 @@ PeakTest test_peak(const Spectrum& s, double omega0, double omega_drive, double 
   }
   constexpr double kBand = 1.1;  // the peak band ω₀ [1/1.1, 1.1]: within the LFO's half width for Q ≲ 4
   t.peak_lo = omega0 / kBand, t.peak_hi = omega0 * kBand;
-  t.low_lo = std::max(3 * s.domega(), 10 * s.record_domega()), t.low_hi = omega0 / 5;
+  // From bin 3: a Hann segment's bins 0-2 carry its removed mean (the window's main lobe). The
+  // segments' own mean removal keeps trends and slow state changes out of the band, so it needs
+  // no floor at 10 Δω of the record (the periodogram's, physics.md §6.2; at_window_edge keeps it).
+  t.low_lo = 2.5 * s.domega(), t.low_hi = omega0 / 5;  // from bin 3 (half a bin of slack for rounding)
   auto band = [&](double lo, double hi, std::size_t& bins) {
     double sum = 0;
     bins = 0;
@@ -308,8 +311,8 @@ PeakTest test_peak(const Spectrum& s, double omega0, double omega_drive, double 
   if (t.low_bins == 0 || t.peak_bins == 0) {
     std::snprintf(buf, sizeof buf,
                   "no low-frequency band below the peak to test it against: [%.3g, omega0/5 = %.3g] rad/t_g holds no bin "
-                  "(a record of at least 50 LFO periods, in segments of at least 15, gives one; this record holds %.0f)",
-                  t.low_lo, t.low_hi, omega0 / s.record_domega());
+                  "(segments of at least 15 LFO periods give one; these hold %.1f, the record %.0f)",
+                  t.low_lo, t.low_hi, omega0 / s.domega(), omega0 / s.record_domega());
     t.why = buf;
     return t;
   }

@@ -137,9 +137,9 @@ LfoPeak find_peak(const Spectrum& s, double omega_drive, int bins_per_decade = 3
 
 /// Is the LFO peak resolved? A statistical statement on a spectral estimate with known dof
 /// [PROPOSAL, docs/model.md "Is there an LFO?"]. The peak level is the mean of the estimate over
-/// the band ω₀ [1/1.1, 1.1], the low-frequency level its mean over [max(3 Δω, 10 Δω_record), ω₀/5]
-/// (physics.md §6.3's plateau window, from the lowest bin a windowed segment estimates without
-/// the leakage of its removed mean), the drive lines left out. Under the null hypothesis that the
+/// the band ω₀ [1/1.1, 1.1], the low-frequency level its mean over bins 3 … ω₀/5 (physics.md §6.3's
+/// plateau window, from the lowest bin a windowed segment estimates clear of its removed mean;
+/// the segments' mean removal keeps slow trends out), the drive lines left out. Under the null hypothesis that the
 /// peak stands no higher than the low level, ratio = P̂_peak/P̂_low is F(ν_peak, ν_low)-distributed
 /// (each band average scatters as χ²_ν/ν, independently). The peak's frequency was chosen from the
 /// same data, so the level 1 − α is shared by the `trials` disjoint bands [1/1.1, 1.1] of the range
