@@ -61,6 +61,9 @@ if(LFO_BUILD_TOOLS)
   add_test(NAME cli.figures COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/figures.sh $<TARGET_FILE:lfo-sim> $<TARGET_FILE:lfo-model>
            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/figures_work)
   set_tests_properties(cli.figures PROPERTIES TIMEOUT 180)
+  add_test(NAME cli.reproduce COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/reproduce.sh $<TARGET_FILE:lfo-sim> $<TARGET_FILE:lfo-model>
+           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/reproduce_work)
+  set_tests_properties(cli.reproduce PROPERTIES TIMEOUT 400)
   add_test(NAME cli.model COMMAND ${CMAKE_COMMAND} -DMODEL=$<TARGET_FILE:lfo-model> -DSIM=$<TARGET_FILE:lfo-sim>
            -DWORK=${CMAKE_CURRENT_BINARY_DIR}/model_cli_work -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/model_cli.cmake)
   add_test(NAME cli.exit_codes COMMAND ${CMAKE_COMMAND} -DLFO_SIM=$<TARGET_FILE:lfo-sim>

@@ -67,6 +67,26 @@ def cost(sweep):
     return rows
 
 
+def drive_lines(es):
+    """Claim 2a: the drive lines against the broad peak, in decades: the raw periodogram's highest
+    bin within 3 DFT bins of ω and 2ω against the log-binned spectrum at the fitted ω₀. A line's
+    height grows with the record (its power sits in one bin), the broad peak's does not: the
+    numbers hold for these records' length."""
+    rows = []
+    for e in sorted(es, key=lambda e: (e["A"], e["lx"], e["S"])):
+        if e.get("omega0_fit") is None or not e.get("spectrum_file") or not os.path.exists(e["spectrum_file"]):
+            continue
+        raw, smooth = read_spectrum(e["spectrum_file"])
+        dw = raw[1][0] - raw[0][0]
+        peak = min(smooth, key=lambda r: abs(r[0] - e["omega0_fit"]))[1]
+        row = {"A": e["A"], "lx": e["lx"], "S": e["S"]}
+        for m in (1, 2):
+            near = [p for w, p in raw if abs(w - m * e["omega_f"]) < 3 * dw]
+            row[f"line_{m}"] = math.log10(max(near) / peak) if near else None
+        rows.append(row)
+    return rows
+
+
 def report(name, d, note, costs):
     es = sorted(d["ensembles"], key=lambda e: (e["A"], e["lx"], e["S"]))
     L = [f"# {name}: the fitted points", "", f"From `lfo-model fit` over the finished runs ({note or 'all finished'}).",
@@ -108,21 +128,10 @@ def report(name, d, note, costs):
         L.append(f"* A = {A:g}, S = {S}: ω₀(l_x = {lx:g})/ω₀(l_x = 5) = {e['omega0_fit'] / base['omega0_fit']:.3f} "
                  f"(difference {e['omega0_fit'] - base['omega0_fit']:+.4f} ± {err:.4f} rad/t_g; {e['runs']} and {base['runs']} runs; "
                  f"phase {e.get('phase')})")
-    # Claim 2a: the drive lines against the broad peak, in decades: the raw periodogram's highest
-    # bin within 3 DFT bins of ω and 2ω against the log-binned spectrum at the fitted ω₀. A line's
-    # height grows with the record (its power sits in one bin), the broad peak's does not: the
-    # numbers hold for these records' length.
-    for e in es:
-        if e.get("omega0_fit") is None or not e.get("spectrum_file") or not os.path.exists(e["spectrum_file"]):
-            continue
-        raw, smooth = read_spectrum(e["spectrum_file"])
-        dw = raw[1][0] - raw[0][0]
-        peak = min(smooth, key=lambda r: abs(r[0] - e["omega0_fit"]))[1]
-        lines = []
-        for m in (1, 2):
-            near = [p for w, p in raw if abs(w - m * e["omega_f"]) < 3 * dw]
-            lines.append(f"{math.log10(max(near) / peak):+.2f}" if near else "–")
-        L.append(f"* A = {e['A']:g}, l_x = {e['lx']:g}, S = {round(e['S'])}: drive line at ω / broad peak = 10^{lines[0]}, "
+    # Claim 2a: the drive lines against the broad peak, in decades (drive_lines below).
+    for r in d.get("drive_lines", []):
+        lines = [f"{x:+.2f}" if x is not None else "–" for x in (r["line_1"], r["line_2"])]
+        L.append(f"* A = {r['A']:g}, l_x = {r['lx']:g}, S = {round(r['S'])}: drive line at ω / broad peak = 10^{lines[0]}, "
                  f"at 2ω = 10^{lines[1]}")
     for key, label in (("ratio_continuum_fit", "continuum/fit"), ("ratio_thermodynamic_fit", "thermodynamic/fit"),
                        ("ratio_cushion_fit", "cushion/fit"), ("m_g_over_m_s", "m_g/m_s")):
@@ -149,7 +158,14 @@ def main():
         if isinstance(d, list):
             d = {"ensembles": d, "power_laws": []}
         note = note.replace("lfo-model: note: ", "")
-        for ext, text in (("json", json.dumps(d, indent=2) + "\n"), ("csv", csv), ("md", report(name, d, note, cost(sweep)))):
+        costs = cost(sweep)
+        # What the tables quote beyond lfo-model's keys, as data (docs/reproduction.md is made from
+        # these files by render_reproduction.py).
+        d["drive_lines"] = drive_lines(d["ensembles"])
+        d["cost"] = [{"A": A, "lx": lx, "runs": r["runs"], "events": r["events"], "wall_seconds": r["wall"],
+                      "longest_point": r["max_point"], "longest_seconds": r["max_wall"]} for (A, lx), r in sorted(costs.items())]
+        d["note"] = note
+        for ext, text in (("json", json.dumps(d, indent=2) + "\n"), ("csv", csv), ("md", report(name, d, note, costs))):
             path = os.path.join(a.out, f"{name}.{ext}")
             with open(path + ".tmp", "w") as f:
                 f.write(text)

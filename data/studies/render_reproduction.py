@@ -1,0 +1,235 @@
+#!/usr/bin/python3
+"""Renders the reproduction page (docs/reproduction-quick.md, docs/reproduction.md) from the
+study results alone: the template data/studies/reproduction.md.in with every number and verdict
+computed from RESULTS/*.json (column_report.py's column and width sets, `lfo-model phase --json`
+of the phase grids). Nothing in the page is typed: the same results give the same bytes.
+
+    /usr/bin/python3 data/studies/render_reproduction.py --mode quick|full --results DIR \
+        --template data/studies/reproduction.md.in --out PAGE
+
+Template: `{{ EXPR }}` is a Python expression over the helpers below (`col`, `wid`, `phase`,
+`law`, `fmt`, …); a line `{{# …}}` is a comment. In the quick mode a line naming the quick set
+stands before every table. data/studies/reproduce.sh calls this; tests/cli/reproduce.sh checks
+that a page regenerates byte for byte from its results.
+"""
+import argparse
+import json
+import math
+import os
+import re
+import sys
+
+TOP = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+NOTES = {
+    "quick": "*Quick set (`reproduce.sh --quick`: 2 seeds, 1000–8000 T a run, one seed × 100 T a phase point): "
+             "not the paper's statistics; `--full` gives them.*",
+    "mini": "*Miniature (`reproduce.sh --mini`, the test of this page's machinery: one seed × 30–60 T a point): "
+            "no statistics at all.*",
+}
+
+
+class Results:
+    """The ensembles of one column_report.py JSON, looked up by (A, l_x, S)."""
+
+    def __init__(self, path):
+        with open(path) as f:
+            self.d = json.load(f)
+        self.name = os.path.splitext(os.path.basename(path))[0]
+        self.by = {(e["A"], e["lx"], round(e["S"])): e for e in self.d["ensembles"]}
+
+    def get(self, A, S, lx=5.0):
+        e = self.by.get((A, lx, S))
+        if e is None:
+            raise KeyError(f"{self.name}: no point A = {A}, l_x = {lx}, S = {S}")
+        return e
+
+    def points(self, A=None, lx=5.0, resolved=None, smin=0):
+        es = [e for e in self.d["ensembles"] if (A is None or e["A"] == A) and e["lx"] == lx and e["S"] >= smin - 1e-9]
+        if resolved is not None:
+            es = [e for e in es if bool(e.get("lfo_resolved")) == resolved]
+        return sorted(es, key=lambda e: e["S"])
+
+    def law(self, A, quantity, lx=5.0):
+        for p in self.d.get("power_laws", []):
+            if p["A"] == A and p["lx"] == lx and p["quantity"] == quantity:
+                return p
+        return None
+
+
+def fmt(x, digits=3):
+    """x to `digits` significant digits (a minus sign, not a hyphen); `–` when unknown."""
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "–"
+    return f"{x:.{digits}g}".replace("-", "−")
+
+
+def pm(e, key, digits=3):
+    v, err = e.get(key), e.get(key + "_error")
+    if v is None:
+        return "–"
+    return fmt(v, digits) + (f" ± {fmt(err, 2)}" if err is not None else "")
+
+
+def span(values, digits=3):
+    v = [x for x in values if x is not None]
+    return f"{min(v):.{digits}f} … {max(v):.{digits}f}".replace("-", "−") if v else "–"
+
+
+def listing(es, key, digits=3):
+    return ", ".join(fmt(e.get(key), digits) for e in es)
+
+
+def s_list(es):
+    return ", ".join(f"{round(e['S'])}" for e in es)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--mode", choices=["quick", "full", "mini"], required=True)
+    ap.add_argument("--results", required=True)
+    ap.add_argument("--template", required=True)
+    ap.add_argument("--out", required=True)
+    a = ap.parse_args()
+    suffix = {"quick": "-quick", "full": "", "mini": "-mini"}[a.mode]
+    need = [f"column-study{suffix}.json", f"width-study{suffix}.json"]
+    for n in need:
+        if not os.path.exists(os.path.join(a.results, n)):
+            sys.exit(f"render_reproduction.py: {a.results}/{n}: missing (reproduce.sh --{a.mode} makes it)")
+    C = Results(os.path.join(a.results, need[0]))
+    W = Results(os.path.join(a.results, need[1]))
+    phases = {}
+    for n in sorted(os.listdir(a.results)):
+        if n.endswith("-phase.json"):
+            with open(os.path.join(a.results, n)) as f:
+                phases[n[: -len("-phase.json")]] = json.load(f)
+
+    def phase_runs(A, lx):
+        return sorted((r for runs in phases.values() for r in runs
+                       if r.get("A") is not None and abs(r["A"] - A) < 1e-9 and r["lx"] == lx and r.get("point")),
+                      key=lambda r: r["S"])
+
+    def phase_row(A, lx):
+        return ", ".join(f"{fmt(r['S'], 4)} {r['phase']}" for r in phase_runs(A, lx)) or "not run"
+
+    def phase_table():
+        """One row per (A, l_x) of the phase grids: the state at each S."""
+        keys = sorted({(r["A"], r["lx"]) for runs in phases.values() for r in runs if r.get("A") is not None and r.get("point")})
+        if not keys:
+            return "| – | – | not run in this set |"
+        return "\n".join(f"| {A:g} | {lx:g} | {phase_row(A, lx)} |" for A, lx in keys)
+
+    def first(A, lx, label):
+        rs = [r for r in phase_runs(A, lx) if r["phase"] == label]
+        return rs[0] if rs else None
+
+    def last_before(A, lx, label, S):
+        rs = [r for r in phase_runs(A, lx) if r["phase"] == label and r["S"] < S]
+        return rs[-1] if rs else None
+
+    def convecting(lx_max):
+        return [r for runs in phases.values() for r in runs if r["lx"] <= lx_max and r["phase"] == "convection"]
+
+    def ratios(key, amps=(0.4, 1.0), smin=144):
+        return [e.get(key) for A in amps for e in C.points(A, resolved=True, smin=smin)]
+
+    def errs(key, amps=(0.4, 1.0), smin=144):
+        return [e.get(key + "_error") or 0 for A in amps for e in C.points(A, resolved=True, smin=smin)]
+
+    def agrees_with_one(key, amps=(0.4, 1.0), smin=144):
+        """Verdict of a model ratio: within 3 errors of 1 at every point, else by how much it misses."""
+        v, s = ratios(key, amps, smin), errs(key, amps, smin)
+        if not v:
+            return "**not tested** (no resolved point)"
+        if all(abs(x - 1) <= 3 * e for x, e in zip(v, s)):
+            return "**agrees**"
+        lo, hi = min(v), max(v)
+        miss = sorted({round(100 * abs(1 - lo)), round(100 * abs(1 - hi))})
+        return f"**disagrees** by {miss[0]}–{miss[-1]}%" if len(miss) > 1 else f"**disagrees** by {miss[0]}%"
+
+    def exponent(A, q="omega0_fit", data=C):
+        p = data.law(A, q)
+        return f"{p['exponent']:.3f} [{p['exponent_low']:.3f}, {p['exponent_high']:.3f}]".replace("-", "−") if p else "–"
+
+    def exponent_verdict(A, b, q="omega0_fit"):
+        p = C.law(A, q)
+        if p is None:
+            return "**not tested** (fewer than 3 resolved points)"
+        if p["exponent_low"] <= b <= p["exponent_high"]:
+            return "**agrees**"
+        return f"**disagrees**: the exponent is {fmt(p['exponent'], 2)}, not {fmt(b, 2)}"
+
+    def collapse(S):
+        e04, e1 = C.by.get((0.4, 5.0, S)), C.by.get((1.0, 5.0, S))
+        if not (e04 and e1 and e04.get("omega0_fit") and e1.get("omega0_fit")):
+            return None
+        return e04["omega0_fit"] / e1["omega0_fit"]
+
+    def width_ratio(lx, S, leidenfrost_only=False):
+        """ω₀(l_x)/ω₀(5) at A = 1 where both are resolved (and, if asked, both Leidenfrost)."""
+        e, base = W.by.get((1.0, lx, S)), W.by.get((1.0, 5.0, S))
+        if not (e and base and e.get("lfo_resolved") and base.get("lfo_resolved")):
+            return None
+        if leidenfrost_only and not (e.get("phase") == "leidenfrost" and base.get("phase") == "leidenfrost"):
+            return None
+        return e["omega0_fit"] / base["omega0_fit"]
+
+    def within(pairs, tol=0.05):
+        """Verdict over (S, ratio) pairs: within tol of 1 everywhere, or where it is and the worst miss."""
+        pairs = [(S, r) for S, r in pairs if r is not None]
+        if not pairs:
+            return "**not tested**"
+        bad = [(S, r) for S, r in pairs if abs(r - 1) >= tol]
+        if not bad:
+            return f"**agrees** within {round(100 * tol)}% at every point (S = {pairs[0][0]} … {pairs[-1][0]})"
+        S, r = max(bad, key=lambda x: abs(x[1] - 1))
+        good = [S for S, r in pairs if abs(r - 1) < tol]
+        return (f"**agrees** within {round(100 * tol)}% at {len(good)} of {len(pairs)} points; **disagrees** at S = "
+                f"{', '.join(str(S) for S, _ in bad)} (by up to {fmt(100 * abs(r - 1), 2)}%, S = {S})")
+
+    def cost_rows(data):
+        rows = [f"| {c['A']:g} | {c['lx']:g} | {c['runs']} | {c['events']:.3g} | {c['wall_seconds'] / 3600:.2f} | "
+                f"{c['longest_point']} ({c['longest_seconds']:.0f} s) |" for c in data.d.get("cost", [])]
+        return "\n".join(rows) if rows else "| – | – | – | – | – | – |"
+
+    def runs_of(data):
+        return sum(e["runs"] for e in data.d["ensembles"])
+
+    env = dict(C=C, W=W, phases=phases, fmt=fmt, pm=pm, span=span, listing=listing, s_list=s_list, mode=a.mode,
+               phase_row=phase_row, phase_table=phase_table, phase_runs=phase_runs, first=first, last_before=last_before, convecting=convecting,
+               ratios=ratios, agrees_with_one=agrees_with_one, exponent=exponent, exponent_verdict=exponent_verdict,
+               collapse=collapse, width_ratio=width_ratio, within=within, cost_rows=cost_rows, runs_of=runs_of, math=math,
+               results=os.path.relpath(a.results, TOP), suffix=suffix)
+
+    # One scope for the expressions (as globals, so that generator expressions see the helpers).
+    scope = dict(env, __builtins__={"min": min, "max": max, "len": len, "round": round, "abs": abs, "all": all, "any": any,
+                                    "sorted": sorted, "sum": sum, "str": str, "zip": zip})
+    with open(a.template) as f:
+        template = f.read()
+    lines = [l for l in template.splitlines() if not l.startswith("{{#")]
+
+    def render(line, number):
+        def one(m):
+            try:
+                return str(eval(m.group(1), scope))
+            except Exception as ex:  # a template line that cannot be computed names itself
+                sys.exit(f"render_reproduction.py: {a.template}:{number}: {m.group(1).strip()}: {type(ex).__name__}: {ex}")
+        return re.sub(r"\{\{(.*?)\}\}", one, line)
+
+    out, in_table = [], False
+    for number, line in enumerate(lines, 1):
+        text = render(line, number)
+        table = text.startswith("|")
+        if table and not in_table and a.mode in NOTES:
+            out += [NOTES[a.mode], ""]
+        in_table = table
+        out.append(text)
+    page = "\n".join(out) + "\n"
+    tmp = a.out + ".tmp"
+    with open(tmp, "w") as f:
+        f.write(page)
+    os.replace(tmp, a.out)
+    print(f"render_reproduction.py: wrote {a.out}")
+
+
+if __name__ == "__main__":
+    main()
