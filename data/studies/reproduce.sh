@@ -97,7 +97,7 @@ if [ "$slurm" = 1 ]; then
   done
   dep=$(IFS=:; echo "${ids[*]}")
   rid=$(sbatch --parsable --dependency=afterok:"$dep" --job-name=lfo-reproduce-report --output="$out/report-%j.log" \
-          --wrap="bash '$0' --$mode --report-only --out '$out' --build '$build'")
+          --wrap="bash '$here/reproduce.sh' --$mode --report-only --out '$out' --build '$build' --results '$results' --page '$page'")
   echo "reproduce.sh: the reports and the page follow as job $rid (after ${#ids[@]} arrays); resubmit the same command to finish what a time limit cut" >&2
   exit 0
 fi

@@ -15,6 +15,21 @@ bash "$R" 2>err.txt; [ $? -eq 2 ] || fail "no mode: not exit 2"
 bash "$R" --mini --out "$WORK/runs" 2>"$WORK/err.txt"; [ $? -eq 2 ] || fail "--mini without --results/--page: not exit 2"
 grep -q "needs --out, --results and --page" "$WORK/err.txt" || fail "the --mini error does not say what it needs: $(cat "$WORK/err.txt")"
 bash "$R" --quick --jobs 0 2>"$WORK/err.txt"; [ $? -eq 2 ] || fail "--jobs 0: not exit 2"
+# --slurm submits one job array per sweep and the reports after them (a stand-in sbatch records
+# its arguments; a real single-node SLURM is issue #24's).
+mkdir -p "$WORK/bin"
+cat > "$WORK/bin/sbatch" <<'SB'
+#!/usr/bin/env bash
+n=$(( $(wc -l < "$SBATCH_LOG" 2>/dev/null || echo 0) + 1 ))
+echo "$*" >> "$SBATCH_LOG"
+echo "$((100 + n))"
+SB
+chmod +x "$WORK/bin/sbatch"
+SBATCH_LOG="$WORK/sbatch.log" PATH="$WORK/bin:$PATH" bash "$R" --mini --slurm --out "$WORK/slurm-runs" --results "$WORK/slurm-results" \
+  --page "$WORK/slurm.md" 2>"$WORK/err.txt" || fail "--slurm failed: $(cat "$WORK/err.txt")"
+[ "$(grep -c 'sweep-array.sbatch' "$WORK/sbatch.log")" = 3 ] || fail "--slurm did not submit one array per sweep: $(cat "$WORK/sbatch.log")"
+grep -q -- "--dependency=afterok:101:102:103" "$WORK/sbatch.log" || fail "the report job does not wait for the arrays: $(cat "$WORK/sbatch.log")"
+grep -q -- "--report-only" "$WORK/sbatch.log" || fail "the report job does not run the reports"
 args=(--mini --jobs 2 --out "$WORK/runs" --results "$WORK/results" --page "$WORK/page.md")
 bash "$R" "${args[@]}" 2>"$WORK/log.txt" || fail "reproduce.sh --mini failed: $(tail -5 "$WORK/log.txt")"
 [ -s "$WORK/page.md" ] || fail "no page"
