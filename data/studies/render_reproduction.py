@@ -140,11 +140,11 @@ def main():
         v, s = ratios(key, amps, smin), errs(key, amps, smin)
         if not v:
             return "**not tested** (no resolved point)"
-        if all(abs(x - 1) <= 3 * e for x, e in zip(v, s)):
+        bad = [round(100 * abs(x - 1)) for x, e in zip(v, s) if abs(x - 1) > 3 * e]
+        if not bad:
             return "**agrees**"
-        lo, hi = min(v), max(v)
-        miss = sorted({round(100 * abs(1 - lo)), round(100 * abs(1 - hi))})
-        return f"**disagrees** by {miss[0]}–{miss[-1]}%" if len(miss) > 1 else f"**disagrees** by {miss[0]}%"
+        by = f"{min(bad)}–{max(bad)}%" if min(bad) != max(bad) else f"{bad[0]}%"
+        return f"**disagrees** by {by}" + (f" ({len(bad)} of {len(v)} points beyond 3 errors)" if len(bad) < len(v) else "")
 
     def exponent(A, q="omega0_fit", data=C):
         p = data.law(A, q)

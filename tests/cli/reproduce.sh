@@ -11,7 +11,7 @@ WORK=$4
 fresh "$WORK"
 R="$SRC/data/studies/reproduce.sh"
 export LFO_SIM="$SIM" LFO_MODEL="$MODEL"
-bash "$R" 2>err.txt; [ $? -eq 2 ] || fail "no mode: not exit 2"
+bash "$R" 2>"$WORK/err.txt"; [ $? -eq 2 ] || fail "no mode: not exit 2"
 bash "$R" --mini --out "$WORK/runs" 2>"$WORK/err.txt"; [ $? -eq 2 ] || fail "--mini without --results/--page: not exit 2"
 grep -q "needs --out, --results and --page" "$WORK/err.txt" || fail "the --mini error does not say what it needs: $(cat "$WORK/err.txt")"
 bash "$R" --quick --jobs 0 2>"$WORK/err.txt"; [ $? -eq 2 ] || fail "--jobs 0: not exit 2"
