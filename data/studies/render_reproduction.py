@@ -191,13 +191,21 @@ def main():
                 f"{c['longest_point']} ({c['longest_seconds']:.0f} s) |" for c in data.d.get("cost", [])]
         return "\n".join(rows) if rows else "| – | – | – | – | – | – |"
 
+    def lines(A):
+        """Claim 2a: log10 of the drive line at ω over the broad peak, per S (column_report.py's drive_lines)."""
+        rows = [r for r in C.d.get("drive_lines", []) if r["A"] == A and r["lx"] == 5.0 and r.get("line_1") is not None]
+        return ", ".join(f"{round(r['S'])}: 10^{r['line_1']:+.1f}".replace("-", "−") for r in sorted(rows, key=lambda r: r["S"])) or "not computed"
+
+    def lines_above(A):
+        return [round(r["S"]) for r in C.d.get("drive_lines", []) if r["A"] == A and r["lx"] == 5.0 and (r.get("line_1") or -1) > 0]
+
     def runs_of(data):
         return sum(e["runs"] for e in data.d["ensembles"])
 
     env = dict(C=C, W=W, phases=phases, fmt=fmt, pm=pm, span=span, listing=listing, s_list=s_list, mode=a.mode,
                phase_row=phase_row, phase_table=phase_table, phase_runs=phase_runs, first=first, last_before=last_before, convecting=convecting,
                ratios=ratios, agrees_with_one=agrees_with_one, exponent=exponent, exponent_verdict=exponent_verdict,
-               collapse=collapse, width_ratio=width_ratio, within=within, cost_rows=cost_rows, runs_of=runs_of, math=math,
+               collapse=collapse, width_ratio=width_ratio, within=within, cost_rows=cost_rows, runs_of=runs_of, lines=lines, lines_above=lines_above, math=math,
                results=os.path.relpath(a.results, TOP), suffix=suffix)
 
     # One scope for the expressions (as globals, so that generator expressions see the helpers).
