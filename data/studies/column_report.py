@@ -87,6 +87,48 @@ def drive_lines(es):
     return rows
 
 
+def states(sweep, tenths=10, factor=4.0):
+    """The states each point's runs visit [PROPOSAL]: the stroboscopic ⟨z_cm⟩ over each tenth of
+    every run; where the pooled tenth means of a point fall apart at a gap wider than `factor` ×
+    the median within-run scatter of a run's tenth means, the point holds two states (lower and
+    upper), and each run is said to stay in one or to move between them."""
+    import h5py
+    import numpy as np
+    out = []
+    for point in sorted(glob.glob(os.path.join(sweep, "*", ""))):
+        runs = sorted(glob.glob(os.path.join(point, "seed-*", "run.h5")))
+        if not runs:
+            continue
+        with open(os.path.join(os.path.dirname(runs[0]), "config.toml"), "rb") as f:
+            cfg = tomllib.load(f)
+        means = {}
+        for r in runs:
+            with h5py.File(r, "r") as f:
+                z = f["series/stroboscopic_z_cm"][:]
+            if len(z) < tenths:
+                continue
+            means[os.path.basename(os.path.dirname(r))] = [float(np.mean(c)) for c in np.array_split(z, tenths)]
+        if not means:
+            continue
+        pooled = sorted(v for m in means.values() for v in m)
+        scatter = float(np.median([np.std(m) for m in means.values()]))
+        gaps = [(pooled[i + 1] - pooled[i], i) for i in range(len(pooled) - 1)]
+        gap, at = max(gaps) if gaps else (0.0, 0)
+        row = {"A": cfg["drive"].get("amplitude"), "lx": cfg["box"]["lx"], "S": cfg["drive"].get("strength"),
+               "point": os.path.basename(os.path.dirname(point)), "scatter": scatter, "two_states": False}
+        if scatter > 0 and gap > factor * scatter:
+            cut = 0.5 * (pooled[at] + pooled[at + 1])
+            lower = [v for v in pooled if v < cut]
+            upper = [v for v in pooled if v >= cut]
+            row.update(two_states=True, lower=float(np.mean(lower)), upper=float(np.mean(upper)), runs={})
+            for seed, m in means.items():
+                up = [v >= cut for v in m]
+                row["runs"][seed] = ("upper" if all(up) else "lower" if not any(up) else
+                                     "upper to lower" if up[0] and not up[-1] else "lower to upper" if up[-1] and not up[0] else "both")
+        out.append(row)
+    return out
+
+
 def report(name, d, note, costs):
     es = sorted(d["ensembles"], key=lambda e: (e["A"], e["lx"], e["S"]))
     L = [f"# {name}: the fitted points", "", f"From `lfo-model fit` over the finished runs ({note or 'all finished'}).",
@@ -165,6 +207,7 @@ def main():
         d["cost"] = [{"A": A, "lx": lx, "runs": r["runs"], "events": r["events"], "wall_seconds": r["wall"],
                       "longest_point": r["max_point"], "longest_seconds": r["max_wall"]} for (A, lx), r in sorted(costs.items())]
         d["note"] = note
+        d["states"] = states(sweep)
         for ext, text in (("json", json.dumps(d, indent=2) + "\n"), ("csv", csv), ("md", report(name, d, note, costs))):
             path = os.path.join(a.out, f"{name}.{ext}")
             with open(path + ".tmp", "w") as f:

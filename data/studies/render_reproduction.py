@@ -199,13 +199,28 @@ def main():
     def lines_above(A):
         return [round(r["S"]) for r in C.d.get("drive_lines", []) if r["A"] == A and r["lx"] == 5.0 and (r.get("line_1") or -1) > 0]
 
+    def states_text():
+        """The points whose runs visit two states (column_report.py's states), in words."""
+        if "states" not in C.d:
+            return "not computed for this set (its runs were not at hand when its tables were made)"
+        two = [r for r in C.d["states"] if r.get("two_states")]
+        if not two:
+            return "every point holds one state over its runs (no gap in ⟨z_cm⟩ beyond 4× a run's own scatter)"
+        def one(r):
+            by = {}
+            for seed, where in sorted(r["runs"].items()):
+                by.setdefault(where, []).append(str(int(seed.split("-")[1])))
+            seeds = "; ".join(f"{where}: seed{'s' if len(v) > 1 else ''} {', '.join(v)}" for where, v in sorted(by.items()))
+            return f"A = {r['A']:g}, S = {fmt(r['S'], 4)}: two states {r['upper'] - r['lower']:.2f} d apart in ⟨z_cm⟩ ({seeds})"
+        return "; ".join(one(r) for r in two) + ". An ensemble over two states mixes their ω₀"
+
     def runs_of(data):
         return sum(e["runs"] for e in data.d["ensembles"])
 
     env = dict(C=C, W=W, phases=phases, fmt=fmt, pm=pm, span=span, listing=listing, s_list=s_list, mode=a.mode,
                phase_row=phase_row, phase_table=phase_table, phase_runs=phase_runs, first=first, last_before=last_before, convecting=convecting,
                ratios=ratios, agrees_with_one=agrees_with_one, exponent=exponent, exponent_verdict=exponent_verdict,
-               collapse=collapse, width_ratio=width_ratio, within=within, cost_rows=cost_rows, runs_of=runs_of, lines=lines, lines_above=lines_above, math=math,
+               collapse=collapse, width_ratio=width_ratio, within=within, cost_rows=cost_rows, runs_of=runs_of, lines=lines, lines_above=lines_above, states_text=states_text, math=math,
                results=os.path.relpath(a.results, TOP), suffix=suffix)
 
     # One scope for the expressions (as globals, so that generator expressions see the helpers).
