@@ -216,7 +216,7 @@ TEST(PeakTest, AQ3OscillatorIsResolvedAtTheMainJobsRecordAndOneRunOf10000T) {
   // 3/20 at 2000 T, 16/20 at 4000 T: the test's ν falls with the record, never its level); a run
   // of 600 T (11 LFO periods) has no low band at all, and says why.
   const double wn = 0.4, gamma = wn / 3;
-  int ensembles = 0, singles = 0, singles_4000 = 0;
+  int ensembles = 0, singles = 0, singles_4000 = 0, singles_2000 = 0;
   for (int e = 0; e < 20; ++e) {
     std::vector<RunData> runs;
     for (std::size_t r = 0; r < kRuns; ++r) runs.push_back(lfo::test::synthetic_run(500 * e + r, wn, gamma, kPeriods, kOmega));
@@ -226,18 +226,21 @@ TEST(PeakTest, AQ3OscillatorIsResolvedAtTheMainJobsRecordAndOneRunOf10000T) {
     singles += analyse_ensemble({p.front()}, quick()).lfo_resolved;
     const RunData shorter = lfo::test::synthetic_run(3 + e, wn, gamma, 4000, kOmega);
     singles_4000 += analyse_ensemble({&shorter}, quick()).lfo_resolved;
+    const RunData shortest = lfo::test::synthetic_run(3 + e, wn, gamma, 2000, kOmega);
+    singles_2000 += analyse_ensemble({&shortest}, quick()).lfo_resolved;
   }
   EXPECT_EQ(ensembles, 20);
   EXPECT_GE(singles, 19);
   EXPECT_GE(singles_4000, 10);
+  EXPECT_LE(singles_2000, singles_4000);  // less power on a shorter record, never a lower level
   const RunData short_run = lfo::test::synthetic_run(3, wn, gamma, 600, kOmega);
   const EnsembleAnalysis s = analyse_ensemble({&short_run}, quick());
   EXPECT_FALSE(s.lfo_resolved);
   EXPECT_EQ(s.peak_test.low_bins, 0u);
   EXPECT_NE(s.peak_test.why.find("LFO periods"), std::string::npos) << s.peak_test.why;
   std::printf("[figure] peak test on a Q = 3 oscillator: %d/20 ensembles (4 x 10000 T), %d/20 single runs of 10000 T, %d/20 of "
-              "4000 T resolved\n",
-              ensembles, singles, singles_4000);
+              "4000 T, %d/20 of 2000 T resolved\n",
+              ensembles, singles, singles_4000, singles_2000);
 }
 
 TEST(LfoFitT12, OneRunsBlockErrorsCoverTheTruth) {
