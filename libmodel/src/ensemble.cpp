@@ -285,7 +285,8 @@ void block_errors(const RunData& run, const EnsembleOptions& opt, EnsembleAnalys
         ++given;
       }
   }
-  // The argmax's error keeps its quantisation on the whole record's bins (as for runs).
+  // The argmax's error keeps its quantisation on the whole record's bins (as for runs): the blocks'
+  // own bin term (analyse_ensemble adds w²/12 of their coarser bins) is taken out first.
   Quantity& fft = a.quantities.front();
   if (fft.error && b.quantities.front().error) {
     const double bin = a.value("omega0_fft_bin_width");

@@ -43,8 +43,7 @@ void check_series(const TimeSeries& z) {
 class RealFft {
  public:
   explicit RealFft(std::size_t L)
-      : L_(L),
-        in_(static_cast<double*>(fftw_malloc(sizeof(double) * L))),
+      : in_(static_cast<double*>(fftw_malloc(sizeof(double) * L))),
         out_(static_cast<fftw_complex*>(fftw_malloc(sizeof(fftw_complex) * (L / 2 + 1)))),
         plan_(nullptr, &fftw_destroy_plan) {
     if (!in_ || !out_) throw std::bad_alloc();
@@ -59,7 +58,6 @@ class RealFft {
   struct Free {
     void operator()(void* p) const { fftw_free(p); }
   };
-  std::size_t L_;
   std::unique_ptr<double, Free> in_;
   std::unique_ptr<fftw_complex, Free> out_;
   std::unique_ptr<std::remove_pointer_t<fftw_plan>, decltype(&fftw_destroy_plan)> plan_;
@@ -276,10 +274,6 @@ LfoPeak find_peak(const Spectrum& s, double omega_drive, int bins_per_decade, co
   peak.fit_ok = fit.ok;
   return peak;
 }
-
-}  // namespace lfo::model
-
-namespace lfo::model {
 
 PeakTest test_peak(const Spectrum& s, double omega0, double omega_drive, double level) {
   PeakTest t;

@@ -202,14 +202,22 @@ void resolve(Params& p) {
   if (p.engine.riding_choice.automatic) p.engine.riding = riding_auto_decision(p).on;
 }
 
+double lift_off_gamma(DriveShape shape) {
+  switch (shape) {
+    case DriveShape::biparabolic: return std::numbers::pi * std::numbers::pi / 8.0;
+    case DriveShape::sine: return 1.0;
+    case DriveShape::none: return std::numeric_limits<double>::infinity();
+  }
+  return std::numeric_limits<double>::infinity();
+}
+
 RidingDecision riding_auto_decision(const Params& p) {
   const Derived& d = p.derived;
   if (p.box.z != ZBoundary::open || !(p.gravity.g > 0)) return {false, "off: no floor under gravity, nothing rests on one"};
   if (p.engine.neighbours != NeighbourSearch::lists) return {false, "off: riding needs engine.neighbours = \"lists\""};
   if (!(p.collision.e_n < 1) && !(p.wall_collision.e_n < 1)) return {false, "off: every collision is elastic, nothing comes to rest"};
   if (p.drive.shape == DriveShape::none) return {true, "on: no drive, the bed comes to rest on the floor"};
-  // A resting ball leaves the floor above Γ = π²/8 (bi-parabolic) or 1 (sine): physics.md §2, validation.md T8.
-  const double lift_off = p.drive.shape == DriveShape::biparabolic ? std::numbers::pi * std::numbers::pi / 8.0 : 1.0;
+  const double lift_off = lift_off_gamma(p.drive.shape);
   const double limit = kRidingAutoMargin * lift_off;
   if (d.gamma < limit)
     return {true, "on: Gamma = " + num(d.gamma) + " < " + num(limit) + " (1.6 x the lift-off Gamma " + num(lift_off) +

@@ -6,7 +6,6 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
-#include <numbers>
 #include <memory>
 #include <sstream>
 #include <csignal>
@@ -90,8 +89,7 @@ void print_derived(const Params& p) {
   const bool floor = p.box.z == lfo::sim::ZBoundary::open && p.gravity.g > 0;
   const bool moving = p.drive.shape != lfo::sim::DriveShape::none;
   if (floor && (!moving || d.gamma < 2.5)) {
-    // A resting ball leaves the floor above Γ = π²/8 (bi-parabolic) or 1 (sine): physics.md §2, validation.md T8.
-    const double lift_off = p.drive.shape == lfo::sim::DriveShape::biparabolic ? std::numbers::pi * std::numbers::pi / 8.0 : 1.0;
+    const double lift_off = lfo::sim::lift_off_gamma(p.drive.shape);
     const bool at_rest = !moving || d.gamma < lift_off;
     // Riding bounds a bed at rest and cuts one that rests most of each cycle; from Γ = 2 on it
     // changes the cost by 0.66-2.3x (docs/performance.md, "Riding").

@@ -212,6 +212,10 @@ void resolve(Params& p);
 /// cuts the column's events 35-48×, at Γ = 2 (1.6×) only 1.5-1.7×, at Γ = 3 it costs 0.8×.
 /// `why` is one line for lfo-sim check.
 inline constexpr double kRidingAutoMargin = 1.6;
+/// The Γ above which a ball resting on the floor leaves it: π²/8 on the bi-parabolic floor (its
+/// downward acceleration 32A/T² exceeds g), 1 on the sine floor (physics.md §2.1, §2.2;
+/// validation.md T8). No drive: infinite (nothing leaves).
+double lift_off_gamma(DriveShape shape);
 struct RidingDecision {
   bool on = false;
   std::string why;
