@@ -94,7 +94,8 @@ def main():
     need = [f"column-study{suffix}.json", f"width-study{suffix}.json"]
     for n in need:
         if not os.path.exists(os.path.join(a.results, n)):
-            sys.exit(f"render_reproduction.py: {a.results}/{n}: missing (reproduce.sh --{a.mode} makes it)")
+            print(f"render_reproduction.py: {a.results}/{n}: missing (reproduce.sh --{a.mode} makes it)", file=sys.stderr)
+            sys.exit(2)  # bad input, as the tools' exit codes
     C = Results(os.path.join(a.results, need[0]))
     W = Results(os.path.join(a.results, need[1]))
     phases = {}

@@ -15,6 +15,10 @@ bash "$R" 2>"$WORK/err.txt"; [ $? -eq 2 ] || fail "no mode: not exit 2"
 bash "$R" --mini --out "$WORK/runs" 2>"$WORK/err.txt"; [ $? -eq 2 ] || fail "--mini without --results/--page: not exit 2"
 grep -q "needs --out, --results and --page" "$WORK/err.txt" || fail "the --mini error does not say what it needs: $(cat "$WORK/err.txt")"
 bash "$R" --quick --jobs 0 2>"$WORK/err.txt"; [ $? -eq 2 ] || fail "--jobs 0: not exit 2"
+/usr/bin/python3 "$SRC/data/studies/render_reproduction.py" --mode quick --results "$WORK/none" --template "$SRC/data/studies/reproduction.md.in" \
+  --out "$WORK/none.md" 2>"$WORK/err.txt"; [ $? -eq 2 ] || fail "render without results: not exit 2"
+grep -q "column-study-quick.json: missing" "$WORK/err.txt" || fail "render without results does not name the missing file"
+[ -e "$WORK/none.md" ] && fail "render without results left a page"
 # --slurm submits one job array per sweep and the reports after them (a stand-in sbatch records
 # its arguments; a real single-node SLURM is issue #24's).
 mkdir -p "$WORK/bin"
