@@ -90,6 +90,7 @@ include(GNUInstallDirs)
 add_subdirectory(libbase)
 add_subdirectory(libmodel)
 add_subdirectory(libsim)
+add_subdirectory(librun)
 if(LFO_BUILD_TOOLS)
   add_subdirectory(tools)
 endif()
@@ -104,15 +105,15 @@ if(LFO_BUILD_BENCH)
 endif()
 
 # ---------------------------------------------------------------------------------------------
-# Install: libraries, headers, tools, data and a CMake package (find_package(lfo) -> lfo::model, lfo::sim)
+# Install: libraries, headers, tools, data and a CMake package (find_package(lfo) -> lfo::model, lfo::sim, lfo::run)
 # ---------------------------------------------------------------------------------------------
 include(CMakePackageConfigHelpers)
-install(TARGETS lfo_base lfo_sim lfo_model lfo_warnings EXPORT lfoTargets
+install(TARGETS lfo_base lfo_sim lfo_model lfo_run lfo_warnings EXPORT lfoTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY libbase/include/ libsim/include/ libmodel/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY libbase/include/ libsim/include/ libmodel/include/ librun/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY data/configs DESTINATION ${CMAKE_INSTALL_DATADIR}/lfo)
 install(EXPORT lfoTargets NAMESPACE lfo:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lfo)
 configure_package_config_file(cmake/lfoConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/lfoConfig.cmake

@@ -14,6 +14,7 @@ add_library(lfo_model
   src/models.cpp
   src/ode.cpp
   src/phase.cpp
+  src/results_json.cpp
   src/run_data.cpp
   src/spectrum.cpp
   src/twophase.cpp
@@ -24,6 +25,6 @@ target_include_directories(lfo_model PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(lfo_model PUBLIC cxx_std_20)
 target_link_libraries(lfo_model
-  PUBLIC lfo::base
+  PUBLIC lfo::base nlohmann_json::nlohmann_json
   PRIVATE SUNDIALS::cvode_shared SUNDIALS::kinsol_shared SUNDIALS::nvecserial_shared Eigen3::Eigen GSL::gsl PkgConfig::FFTW3 HDF5::HDF5
-          $<BUILD_INTERFACE:lfo_warnings>)
+          tomlplusplus::tomlplusplus $<BUILD_INTERFACE:lfo_warnings> $<BUILD_INTERFACE:lfo_version>)

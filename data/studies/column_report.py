@@ -197,8 +197,6 @@ def main():
         js, note = fit(a.lfo_model, sweep, "--json")
         csv, _ = fit(a.lfo_model, sweep, "--csv")
         d = json.loads(js)
-        if isinstance(d, list):
-            d = {"ensembles": d, "power_laws": []}
         note = note.replace("lfo-model: note: ", "")
         costs = cost(sweep)
         # What the tables quote beyond lfo-model's keys, as data (docs/reproduction.md is made from

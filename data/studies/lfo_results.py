@@ -33,8 +33,8 @@ def read_welch(path):
 
 
 def fit_ensembles(lfo_model, folder, script, *flags):
-    """The ensembles of `lfo-model fit FOLDER --json [flags]` as a list (whichever top-level shape it
-    prints); a failure exits with one line naming the script and lfo-model's message."""
+    """The ensembles of `lfo-model fit FOLDER --json [flags]` as a list (its "ensembles"); a failure
+    exits with one line naming the script and lfo-model's message."""
     import json
     import subprocess
     import sys
@@ -42,7 +42,7 @@ def fit_ensembles(lfo_model, folder, script, *flags):
     if out.returncode != 0:
         sys.exit(f"{script}: lfo-model fit {folder} failed: {out.stderr.strip()}")
     d = json.loads(out.stdout)
-    return d if isinstance(d, list) else d["ensembles"]
+    return d["ensembles"]
 
 
 def write_atomic(path, text):

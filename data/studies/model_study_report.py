@@ -53,7 +53,7 @@ def fit_point(lfo_model, point_dir):
         print(f"model_study_report.py: lfo-model fit failed on {point_dir}: {out.stderr.strip()}", file=sys.stderr)
         return None
     d = json.loads(out.stdout)
-    g = d[0] if isinstance(d, list) else d["ensembles"][0]
+    g = d["ensembles"][0]
     g["name"] = os.path.basename(point_dir)
     g["group"] = classify(g["name"])
     g["F"] = None

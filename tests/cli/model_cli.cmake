@@ -35,9 +35,9 @@ expect_exit(0 "omega0_continuum = 0.25 rad/t_g" ${MODEL} predict --rho-g 0.4 --m
 # A short three-seed ensemble of the column, fitted as one group.
 expect_exit(0 "" ${SIM} run --out ${WORK}/e --seeds 1-3 --jobs 2 --set run.periods=1000 --set run.transient_periods=100 --quiet)
 expect_exit(0 "" ${MODEL} fit ${WORK}/e/seed-0001 ${WORK}/e/seed-0002 ${WORK}/e/seed-0003 --json)
-string(JSON runs GET "${LAST_OUT}" 0 runs)
-string(JSON w0 GET "${LAST_OUT}" 0 omega0_fft)
-string(JSON wc GET "${LAST_OUT}" 0 omega0_continuum)
+string(JSON runs GET "${LAST_OUT}" ensembles 0 runs)
+string(JSON w0 GET "${LAST_OUT}" ensembles 0 omega0_fft)
+string(JSON wc GET "${LAST_OUT}" ensembles 0 omega0_continuum)
 if(NOT runs EQUAL 3)
   message(FATAL_ERROR "the three seeds did not form one ensemble: ${LAST_OUT}")
 endif()
@@ -65,21 +65,28 @@ foreach(key omega0_fit omega0_fit_error omega0_acf omega0_acf_error tau_acf Q_ac
         omega0_fft_bin_width fft_fit_disagree gamma_eff m_g_over_m_s h_offset h_cushion omega0_cushion
         omega0_cushion_f40 omega0_cushion_f60 ratio_continuum_fit ratio_thermodynamic_fit ratio_cushion_fit
         ratio_cushion resampling seeds)
-  string(JSON type ERROR_VARIABLE err TYPE "${LAST_OUT}" 0 ${key})
+  string(JSON type ERROR_VARIABLE err TYPE "${LAST_OUT}" ensembles 0 ${key})
   if(err OR type STREQUAL "NULL")
     message(FATAL_ERROR "lfo-model fit --json lacks ${key} (or it is null) for a three-run ensemble: ${err}")
   endif()
 endforeach()
 expect_exit(0 "" ${MODEL} fit ${WORK}/e/seed-0001 --json --no-spectrum)
-string(JSON type TYPE "${LAST_OUT}" 0 omega0_fit_error)
-string(JSON source GET "${LAST_OUT}" 0 error_source)
+# One shape whatever the runs (issue #23 item 4): an object with the ensembles and the power laws,
+# also for one run (no power law: an empty list, not a list of ensembles in place of the object).
+string(JSON laws_type TYPE "${LAST_OUT}" power_laws)
+string(JSON n_ens LENGTH "${LAST_OUT}" ensembles)
+if(NOT laws_type STREQUAL "ARRAY" OR NOT n_ens EQUAL 1)
+  message(FATAL_ERROR "lfo-model fit --json of one run is not {ensembles: [1], power_laws: []}: ${LAST_OUT}")
+endif()
+string(JSON type TYPE "${LAST_OUT}" ensembles 0 omega0_fit_error)
+string(JSON source GET "${LAST_OUT}" ensembles 0 error_source)
 if(NOT type STREQUAL "NULL" AND NOT source STREQUAL "blocks")
   message(FATAL_ERROR "a one-run fit gave an error for omega0_fit (${type}) not from its blocks (${source}): unknown is null")
 endif()
 # An ensemble folder is what its finished members are (issue #21 item 2), in fit, phase and
 # predict --run; an unfinished member is left out and named.
 expect_exit(0 "3 of 3 members used" ${MODEL} fit ${WORK}/e --json --no-spectrum)
-string(JSON runs GET "${LAST_OUT}" 0 runs)
+string(JSON runs GET "${LAST_OUT}" ensembles 0 runs)
 if(NOT runs EQUAL 3)
   message(FATAL_ERROR "the ensemble folder did not give its three members: ${LAST_OUT}")
 endif()
@@ -119,7 +126,7 @@ endforeach()
 # fit's omega0_hydro for that run, to the last digit (one function maps a config to the model);
 # a control parameter given beside --run is a conflict, one line, exit 2.
 expect_exit(0 "" ${MODEL} fit ${WORK}/e/seed-0001 --json --no-spectrum)
-string(JSON w_fit GET "${LAST_OUT}" 0 omega0_hydro)
+string(JSON w_fit GET "${LAST_OUT}" ensembles 0 omega0_hydro)
 expect_exit(0 "" ${MODEL} predict --hydro --run ${WORK}/e/seed-0001 --json)
 string(JSON w_pred GET "${LAST_OUT}" omega0_hydro)
 string(JSON s_pred GET "${LAST_OUT}" strength)
@@ -136,7 +143,7 @@ foreach(pair "stress_over_weight;0.99;1.01" "stress_coherence_lfo;0.99;1.0000001
   list(GET pair 0 key)
   list(GET pair 1 lo)
   list(GET pair 2 hi)
-  string(JSON x GET "${LAST_OUT}" 0 ${key})
+  string(JSON x GET "${LAST_OUT}" ensembles 0 ${key})
   if(x LESS lo OR x GREATER hi)
     message(FATAL_ERROR "${key} = ${x} on the three-seed column: expected ${lo} … ${hi}")
   endif()

@@ -24,7 +24,7 @@ rm -rf "$WORK" && mkdir -p "$WORK"
 /usr/bin/python3 - "$WORK/fit.json" "$WORK/hf/heat-flux.json" <<'PY' || exit 1
 import json, sys
 fit = json.load(open(sys.argv[1]))
-e = fit[0] if isinstance(fit, list) else fit["ensembles"][0]
+e = fit["ensembles"][0]
 hf = json.load(open(sys.argv[2]))["ensembles"][0]
 cluster = next(b for b in hf["bands"] if b["band"] == "cluster")
 checks = [("ratio_hydro_fit", e["ratio_hydro_fit"], 1.01, 1.15),

@@ -27,31 +27,17 @@
 #include "lfo/model/twophase.hpp"
 
 #include "../common/command_line.hpp"
-#include "../common/phase_json.hpp"
-#include "../common/run_folder.hpp"
+#include "lfo/model/results_json.hpp"
+#include "lfo/run/sweep.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 using namespace lfo::model;
 
-/// read_run, and the run's collisional loss per time from its summary.json (energy_budget.dissipation
-/// over sim_time), which libmodel does not read: the dissipative time (forcing.hpp) rests on it.
-RunData load_run(const std::string& dir) {
-  RunData r = read_run(dir);
-  std::ifstream in(fs::path(dir) / "summary.json");
-  const nlohmann::json s = nlohmann::json::parse(in, nullptr, false);
-  if (s.is_object() && s.contains("energy_budget") && s["energy_budget"].is_object() && s.contains("sim_time")) {
-    const auto& d = s["energy_budget"]["dissipation"];
-    const auto& t = s["sim_time"];
-    if (d.is_number() && t.is_number() && t.get<double>() > 0) r.dissipation_rate = d.get<double>() / t.get<double>();
-  }
-  return r;
-}
-
 constexpr int kExitOk = 0, kExitRuntime = 1, kExitBadInput = 2;
 
-nlohmann::json num(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+nlohmann::json num(double x) { return json_number(x); }
 std::string fmt(double x) {
   if (!std::isfinite(x)) return "n/a";
   char b[32];
@@ -61,246 +47,38 @@ std::string fmt(double x) {
 
 nlohmann::json num(const std::optional<double>& x) { return x ? num(*x) : nlohmann::json(nullptr); }
 
-/// Writes the ensemble-averaged spectrum (and its log-binned smoothing) atomically (lfo/base/files.hpp).
-void write_spectrum(const fs::path& path, const Spectrum& s, const Smoothed& sm, double omega) {
-  std::ostringstream os;
-  os.precision(10);
-  os << "# omega [rad/t_g], omega/omega_drive, psd [d^2 t_g] (periodogram, " << s.dof
-     << " degrees of freedom per bin); smoothed rows follow after a blank line\n";
-  os << "omega,omega_over_drive,psd\n";
-  for (std::size_t j = 0; j < s.omega.size(); ++j) os << s.omega[j] << ',' << s.omega[j] / omega << ',' << s.psd[j] << '\n';
-  os << "\nomega,omega_over_drive,psd_smoothed\n";
-  for (std::size_t j = 0; j < sm.omega.size(); ++j) os << sm.omega[j] << ',' << sm.omega[j] / omega << ',' << sm.psd[j] << '\n';
-  lfo::base::write_file_atomic(path, os.str());
-}
-
-/// The averaged Welch estimate with its 95% band per bin (P̂ ν/χ²_ν(0.975), P̂ ν/χ²_ν(0.025)) and ν.
-void write_welch(const fs::path& path, const Spectrum& s, double omega) {
-  std::ostringstream os;
-  os.precision(10);
-  os << "# Welch estimate (docs/model.md, Spectra): " << s.segments << " segments of " << s.length << " samples, dof " << s.dof
-     << " per bin; psd_lo, psd_hi: its 95% interval\n";
-  os << "omega,omega_over_drive,psd,psd_lo,psd_hi,dof\n";
-  const double lo = s.dof / gsl_cdf_chisq_Pinv(0.975, s.dof), hi = s.dof / gsl_cdf_chisq_Pinv(0.025, s.dof);
-  for (std::size_t j = 0; j < s.omega.size(); ++j)
-    os << s.omega[j] << ',' << s.omega[j] / omega << ',' << s.psd[j] << ',' << s.psd[j] * lo << ',' << s.psd[j] * hi << ',' << s.dof << '\n';
-  lfo::base::write_file_atomic(path, os.str());
-}
-
-/// One ensemble as JSON: every quantity with its `_error` (null: unknown), then the pieces.
-nlohmann::json to_json(const EnsembleAnalysis& a) {
-  nlohmann::json g;
-  g["lfo_version"] = LFO_VERSION;
-  g["runs"] = a.dirs.size();
-  g["seeds"] = a.seeds;
-  g["S"] = num(a.S);
-  g["A"] = a.A;
-  g["lx"] = a.lx;
-  g["ly"] = a.ly;
-  g["omega_f"] = a.omega_f;
-  g["omega0_unit"] = "rad/t_g";
-  g["resampling"] = a.resampling == Resampling::jackknife ? "jackknife" : "bootstrap";
-  g["error_source"] = a.error_source;  // "runs", "blocks" (one run's record in error_blocks blocks) or "none"
-  g["error_blocks"] = a.error_blocks;
-  for (const Quantity& q : a.quantities) {
-    g[q.key] = num(q.value);
-    if (q.key != "omega0_fft_bin_width") g[q.key + "_error"] = num(q.error);
-  }
-  g["omega0_fft_per_run"] = a.omega0_fft_per_run;
-  g["omega0_over_omega_f"] = num(a.peak.omega0 / a.omega_f);
-  g["f0"] = num(a.peak.omega0 / (2 * M_PI));
-  g["fft_fit_disagree"] = a.fft_fit_disagree;
-  g["lfo_resolved"] = a.lfo_resolved;
-  g["fit_window"] = {a.fit.window_lo, a.fit.window_hi};
-  g["fit_points"] = a.fit.points;
-  g["fit_PL"] = num(a.fit.ok ? a.fit.PL : NAN);  // P_L of P = P_L ω_n⁴/((ω_n² − ω²)² + γ²ω²) [d² t_g]
-  g["acf_max_lag"] = num(a.acf.max_lag);
-  g["acf_amplitude"] = num(a.acf.ok ? a.acf.amplitude : NAN);
-  g["plateau_ok"] = a.peak.plateau_ok;
-  const PeakTest& t = a.peak_test;
-  g["lfo_test"] = {{"omega0", num(t.omega0)}, {"peak_band", {t.peak_lo, t.peak_hi}}, {"low_band", {t.low_lo, t.low_hi}},
-                   {"peak_bins", t.peak_bins}, {"low_bins", t.low_bins}, {"peak_psd", num(t.peak_psd)}, {"low_psd", num(t.low_psd)},
-                   {"dof_peak", t.dof_peak}, {"dof_low", t.dof_low}, {"ratio", num(t.ratio)}, {"critical_ratio", num(t.critical_ratio)},
-                   {"level", t.level}, {"trials", t.trials}, {"p_value", num(t.p_value)}, {"resolved", t.resolved}, {"why", t.why}};
-  g["welch"] = {{"segment_length", a.welch.length}, {"segment_t_g", static_cast<double>(a.welch.length) * a.welch.dt},
-                {"segments", a.welch.segments}, {"dof", a.welch.dof}, {"window", "hann"}, {"overlap", 0.5}};
-  g["m_s_by_g_free"] = a.two_phase.m_s;
-  g["g_free"] = a.g_free;
-  g["gamma"] = a.gamma;
-  g["omega0_continuum_by_g_free"] = nlohmann::json::array();
-  for (double ms : a.two_phase.m_s) g["omega0_continuum_by_g_free"].push_back(omega0_continuum(a.two_phase.rho_g, ms, a.g));
-  g["omega0_ode"] = num(a.omega0_ode);
-  g["ratio_ode"] = num(a.omega0_ode / a.peak.omega0);
-  g["ratio_ode_fit"] = num(a.omega0_ode / a.value("omega0_fit"));
-  g["omega0_full_equation"] = num(a.omega0_full_equation);
-  g["omega0_full_equation_corrected"] = num(a.omega0_full_equation_corrected);
-  g["omega0_full_equation_note"] = a.omega0_full_equation_note;
-  g["omega0_full_equation_corrected_note"] = a.omega0_full_equation_corrected_note;
-  g["cushion"] = nlohmann::json::array();
-  for (const Cushion& c : a.cushions)
-    g["cushion"].push_back({{"fraction", c.fraction}, {"h_cushion", c.h_cushion}, {"zeta_edge", c.zeta_edge},
-                            {"rho_plateau", c.rho_plateau}, {"omega0_cushion", omega0_cushion(c.h_cushion, a.gamma, a.g)}});
-  g["warnings"] = a.warnings;
-  return g;
-}
-
-struct FitOptions {
+struct FitCommand {
   EnsembleOptions ensemble;
   std::string resampling = "jackknife";
   bool csv = false, json = false, no_spectrum = false, no_hydro = false;
 };
 
-/// The hydrodynamic model at a run's control parameters (its resolved config), beside the
-/// simulated ω₀: keys omega0_hydro, Q_hydro, z_cm_hydro, phi_max_hydro, ratio_hydro_fit and
-/// hydro_note (why they are null). A state the model does not cover is a note, not an error.
-/// The hydrodynamic model's control parameters of a run (its resolved config). Throws InputError
-/// for what the model does not cover (g ≠ 1, wall collisions that differ from the grains').
-hydro::Params hydro_params_of(const RunData& r) {
-  toml::table cfg;
-  try {
-    cfg = toml::parse(r.config);
-  } catch (const toml::parse_error& e) {
-    throw InputError(r.dir.string() + ": its config attribute is not TOML: " + std::string(e.description()));
-  }
-  if (std::abs(r.g - 1.0) > 1e-12) throw InputError("the model is written for g = 1");
-  hydro::Params p;
-  p.amplitude = r.amplitude, p.strength = r.strength, p.lx = r.lx, p.ly = r.ly, p.filling = r.n / (r.lx * r.ly);
-  p.restitution = cfg["collision"]["normal_restitution"].value_or(0.95);
-  p.beta0 = cfg["collision"]["tangential_restitution"].value_or(0.95);
-  p.friction = cfg["particles"]["rough"].value_or(true) ? cfg["collision"]["friction"].value_or(0.1) : 0.0;
-  p.drive = cfg["drive"]["shape"].value_or(std::string("biparabolic")) == "sine" ? hydro::Drive::sine : hydro::Drive::biparabolic;
-  for (const char* k : {"normal_restitution", "tangential_restitution", "friction"})
-    if (cfg["wall_collision"][k] && cfg["wall_collision"][k].value<double>() != cfg["collision"][k].value<double>())
-      throw InputError(std::string("the model takes one set of collision parameters; this run's wall_collision.") + k + " differs");
-  p.side_walls = cfg["box"]["x"].value_or(std::string("wall")) == "wall" || cfg["box"]["y"].value_or(std::string("wall")) == "wall";
-  return p;
-}
-
-void add_hydro(nlohmann::json& g, const RunData& r) {
-  for (const char* k : {"omega0_hydro", "Q_hydro", "z_cm_hydro", "phi_max_hydro", "ratio_hydro_fit"}) g[k] = nullptr;
-  g["hydro_note"] = "";
-  try {
-    const hydro::Prediction h = hydro::predict(hydro_params_of(r));
-    g["omega0_hydro"] = h.modes.lfo.omega0, g["Q_hydro"] = h.modes.lfo.Q;
-    g["z_cm_hydro"] = h.steady.z_cm, g["phi_max_hydro"] = h.steady.phi_max;
-    if (g["omega0_fit"].is_number()) g["ratio_hydro_fit"] = h.modes.lfo.omega0 / g["omega0_fit"].get<double>();
-  } catch (const std::exception& e) {
-    g["hydro_note"] = e.what();
-  }
-}
-
-/// A sweep folder (DIR/sweep.json, lfo-sim sweep) stands for its finished runs; each run keeps
-/// its point's name and swept keys for the table. An ensemble folder (DIR/seed-NNNN/, lfo-sim run
-/// --seeds) stands for its finished members; a note on stderr says which were used and which left
-/// out, and why.
+/// A sweep folder stands for its finished runs, an ensemble folder for its finished members
+/// (lfo::run::expand_run_folders); a note on stderr says which were left out, and why.
 std::vector<std::string> expand_sweeps(const std::vector<std::string>& dirs, std::map<std::string, nlohmann::json>& point_of) {
-  std::vector<std::string> out;
-  for (const auto& d : dirs) {
-    const fs::path manifest = fs::path(d) / "sweep.json";
-    if (!fs::exists(manifest)) {
-      const std::vector<fs::path> members = lfo::tools::ensemble_members(d);
-      if (members.empty()) {
-        out.push_back(d);
-        continue;
-      }
-      std::vector<std::string> used, skipped;
-      for (const auto& m : members) {
-        const std::string name = m.filename().string();
-        if (lfo::tools::finished_run(m)) {
-          out.push_back(m.string());
-          used.push_back(name);
-        } else {
-          skipped.push_back(name + (fs::exists(m / "checkpoint.bin") ? " (interrupted)" : " (not finished)"));
-        }
-      }
-      std::string note = "lfo-model: note: " + d + ": an ensemble folder: " + std::to_string(used.size()) + " of " +
-                         std::to_string(members.size()) + " members used";
-      if (!used.empty()) note += " (" + used.front() + (used.size() > 1 ? " … " + used.back() : "") + ")";
-      if (!skipped.empty()) {
-        note += "; left out";
-        for (const auto& k : skipped) note += " " + k;
-        note += " (lfo-sim resume " + d + " finishes them)";
-      }
-      std::cerr << note << "\n";
-      if (used.empty()) throw InputError(d + ": an ensemble folder with no finished member (lfo-sim resume " + d + " finishes them)");
-      continue;
-    }
-    std::ifstream in(manifest);
-    const nlohmann::json m = nlohmann::json::parse(in, nullptr, false);
-    if (!m.is_object() || !m.contains("points") || !m["points"].is_array())
-      throw InputError(manifest.string() + ": not an lfo sweep manifest");
-    std::size_t pending = 0;
-    for (const auto& pt : m["points"])
-      for (const auto& r : pt.value("runs", nlohmann::json::array())) {
-        // The folder, not the manifest's status, says whether a run has finished: the manifest is
-        // written when a sweep starts and ends, and a sweep may be running.
-        const std::string dir = (fs::path(d) / r.value("dir", "")).string();
-        if (r.value("dir", "").empty() || !fs::exists(fs::path(dir) / "summary.json")) {
-          ++pending;
-          continue;
-        }
-        out.push_back(dir);
-        point_of[dir] = {{"point", pt.value("name", "")}, {"sweep_keys", pt.value("keys", nlohmann::json::object())}};
-      }
-    if (pending > 0)
-      std::cerr << "lfo-model: note: " << d << ": " << pending << " runs of the sweep are not finished (lfo-sim sweep completes them); left out\n";
-  }
-  if (out.empty()) throw InputError("no finished run to fit");
+  std::vector<std::string> notes;
+  std::vector<std::string> out = lfo::run::expand_run_folders(dirs, point_of, notes);
+  for (const auto& n : notes) std::cerr << "lfo-model: note: " << n << "\n";
   return out;
 }
 
-int cmd_fit(const std::vector<std::string>& given, FitOptions o) {
+int cmd_fit(const std::vector<std::string>& given, FitCommand o) {
   o.ensemble.resampling = o.resampling == "bootstrap" ? Resampling::bootstrap : Resampling::jackknife;
   std::map<std::string, nlohmann::json> point_of;
   const std::vector<std::string> dirs = expand_sweeps(given, point_of);
   std::vector<RunData> runs;
-  for (const auto& d : dirs) runs.push_back(load_run(d));
-  std::vector<EnsembleAnalysis> ensembles;
-  nlohmann::json out = nlohmann::json::array();
-  for (const auto& members : group_ensembles(runs)) {
-    std::vector<const RunData*> rs;
-    for (std::size_t i : members) rs.push_back(&runs[i]);
-    if (o.ensemble.resampling == Resampling::bootstrap && rs.size() < 2)
-      throw InputError(rs.front()->dir.string() + ": a bootstrap needs an ensemble of at least 2 runs (this one has 1)");
-    ensembles.push_back(analyse_ensemble(rs, o.ensemble));
-    const EnsembleAnalysis& a = ensembles.back();
-    nlohmann::json g = to_json(a);
-    // The ensemble's state: the label of each member (default thresholds), and the commonest.
-    std::map<std::string, int> votes;
-    for (const RunData* r : rs)
-      if (r->phase.present) ++votes[std::string(to_string(classify(r->phase).phase))];
-    g["phase"] = nullptr;
-    g["phase_runs"] = votes;
-    for (const auto& [label, n] : votes)
-      if (g["phase"].is_null() || n > votes[g["phase"].get<std::string>()]) g["phase"] = label;
-    if (const auto it = point_of.find(rs.front()->dir.string()); it != point_of.end()) g.update(it->second);
-    if (!o.no_hydro) add_hydro(g, *rs.front());
-    // The averaged spectrum: in the run folder (one run) or beside the ensemble's folders, where
-    // that folder is writable; a read-only folder gets none (spectrum_file null, one note).
-    g["spectrum_file"] = nullptr;
-    g["spectrum_welch_file"] = nullptr;
-    if (!o.no_spectrum) {
-      const fs::path where = rs.size() == 1 ? fs::path(rs.front()->dir) : fs::path(rs.front()->dir).parent_path();
-      try {
-        write_spectrum(where / "spectrum.csv", a.spectrum, a.smoothed, a.omega_f);
-        g["spectrum_file"] = (where / "spectrum.csv").string();
-        write_welch(where / "spectrum_welch.csv", a.welch, a.omega_f);
-        g["spectrum_welch_file"] = (where / "spectrum_welch.csv").string();
-      } catch (const std::exception& e) {
-        std::cerr << "lfo-model: note: no spectrum.csv written (" << e.what() << ")\n";
-      }
-    }
-    out.push_back(g);
-  }
-  nlohmann::json laws = nlohmann::json::array();
-  for (const PowerLawRow& l : power_laws(ensembles))
-    laws.push_back({{"A", l.A}, {"lx", l.lx}, {"ly", l.ly}, {"quantity", l.quantity}, {"unit", l.unit}, {"prefactor", l.law.a}, {"exponent", l.law.b},
-                    {"exponent_low", l.law.b_low}, {"exponent_high", l.law.b_high}, {"confidence", l.law.level},
-                    {"r2", l.law.r2}, {"points", l.law.points}});
-  if (o.json) {
-    std::cout << (laws.empty() ? out : nlohmann::json{{"ensembles", out}, {"power_laws", laws}}).dump(2) << "\n";
+  for (const auto& d : dirs) runs.push_back(read_run_with_summary(d));
+  lfo::model::FitOptions fo;
+  fo.ensemble = o.ensemble, fo.hydro = !o.no_hydro, fo.write_spectra = !o.no_spectrum;
+  std::vector<std::string> notes;
+  const nlohmann::json result = fit_json(runs, fo, point_of, notes);
+  for (const auto& n : notes) std::cerr << "lfo-model: note: " << n << "\n";
+  if (o.json) {  // always {"ensembles": [...], "power_laws": [...]} (docs/file-formats.md)
+    std::cout << result.dump(2) << "\n";
     return kExitOk;
   }
+  const nlohmann::json& out = result["ensembles"];
+  const nlohmann::json& laws = result["power_laws"];
   const char* cols[] = {"S", "A", "omega_f", "omega0_fft", "omega0_fft_error", "omega0_fit", "omega0_fit_error", "omega0_acf",
                         "omega0_acf_error", "tau_acf", "Q_fit", "Q_acf", "I0", "A0", "rho_g", "m_s", "h_g", "m_g", "h_cushion",
                         "omega0_continuum", "omega0_thermodynamic", "omega0_cushion", "omega0_ode", "ratio_continuum",
@@ -423,7 +201,7 @@ hydro::MeasuredProfile measured_profile(const std::vector<const RunData*>& rs) {
 int cmd_heat_flux(const std::vector<std::string>& given, const HeatFluxOptions& o) {
   std::map<std::string, nlohmann::json> point_of;
   std::vector<RunData> runs;
-  for (const auto& d : expand_sweeps(given, point_of)) runs.push_back(load_run(d));
+  for (const auto& d : expand_sweeps(given, point_of)) runs.push_back(read_run_with_summary(d));
   nlohmann::json out = nlohmann::json::array();
   for (const auto& members : group_ensembles(runs)) {
     std::vector<const RunData*> rs;
@@ -503,7 +281,7 @@ int cmd_phase(const std::vector<std::string>& given, const PhaseOptions& o) {
   for (const auto& d : dirs) {
     const RunData r = read_run(d);
     if (!r.phase.present) throw InputError(d + ": the run has no phase observer (output.phase = false, or written before lfo 0.2)");
-    nlohmann::json j = lfo::tools::phase_json(classify(r.phase, t));
+    nlohmann::json j = phase_json(classify(r.phase, t));
     j["dir"] = d;
     j["S"] = num(r.strength), j["A"] = num(r.amplitude), j["gamma"] = num(r.gamma), j["lx"] = r.lx, j["ly"] = r.ly, j["seed"] = r.seed;
     if (const auto it = point_of.find(d); it != point_of.end()) j.update(it->second);
@@ -653,7 +431,7 @@ int cmd_predict(PredictOptions o) {
     // A run folder, or an ensemble folder: its finished members as one ensemble.
     std::map<std::string, nlohmann::json> point_of;
     std::vector<RunData> members;
-    for (const auto& d : expand_sweeps({o.run}, point_of)) members.push_back(load_run(d));
+    for (const auto& d : expand_sweeps({o.run}, point_of)) members.push_back(read_run_with_summary(d));
     if (group_ensembles(members).size() != 1)
       throw InputError("--run " + o.run + ": its runs are not one ensemble (their configs differ beyond the seed); give one run or one ensemble");
     std::vector<const RunData*> rs;
@@ -721,7 +499,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "lfo-model " LFO_VERSION);
 
   std::vector<std::string> dirs;
-  FitOptions fo;
+  FitCommand fo;
   auto* fit = app.add_subcommand("fit", "Group runs into ensembles: omega0 (fit, autocorrelation, argmax) with errors beside every model");
   fit->add_option("runs", dirs, "Run folders (lfo-sim run --out ...), ensemble members, or sweep folders (lfo-sim sweep --out ...)")->required();
   fit->add_option("--gamma", fo.ensemble.gamma, "Adiabatic index of the thermodynamic and cushion models (paper: 1.67)")
@@ -798,7 +576,7 @@ int main(int argc, char** argv) {
     }
     if (phase->parsed()) return cmd_phase(phase_dirs, pho);
     if (heat->parsed()) return cmd_heat_flux(hf_dirs, hfo);
-  } catch (const InputError& e) {
+  } catch (const lfo::Error& e) {  // a folder, a file or a flag: bad input
     std::cerr << "lfo-model: error: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {

@@ -6,15 +6,17 @@
 #pragma once
 
 #include <stdexcept>
+
+#include "lfo/base/error.hpp"
 #include <string>
 
 namespace lfo::model {
 
 /// Bad model input (non-positive or non-finite densities, heights, ...): the message names the
 /// quantity and its allowed range.
-class InputError : public std::invalid_argument {
+class InputError : public lfo::Error {
  public:
-  using std::invalid_argument::invalid_argument;
+  explicit InputError(const std::string& what) : lfo::Error(lfo::ErrorKind::input, what) {}
 };
 
 /// Continuum model [PAPER, physics.md §7.1]: ω₀² = g ρ_g / m_s.

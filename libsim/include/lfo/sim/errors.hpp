@@ -2,14 +2,16 @@
 // throw (params.cpp throws ConfigError without the TOML parser's header).
 #pragma once
 
-#include <stdexcept>
+#include <string>
+
+#include "lfo/base/error.hpp"
 
 namespace lfo::sim {
 
 /// Bad input: one line that names the key, the value and the allowed range.
-class ConfigError : public std::runtime_error {
+class ConfigError : public lfo::Error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit ConfigError(const std::string& what) : lfo::Error(lfo::ErrorKind::configuration, what) {}
 };
 
 }  // namespace lfo::sim

@@ -13,6 +13,8 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
+
+#include "lfo/base/error.hpp"
 #include <string>
 
 #include "lfo/sim/observe/recorder.hpp"
@@ -21,9 +23,9 @@
 namespace lfo::sim::io {
 
 /// A checkpoint that cannot be used (missing, corrupt, another format or another config).
-class CheckpointError : public std::runtime_error {
+class CheckpointError : public lfo::Error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit CheckpointError(const std::string& what) : lfo::Error(lfo::ErrorKind::checkpoint, what) {}
 };
 
 inline constexpr std::uint32_t kCheckpointVersion = 9;  // 9: named typed sections (io/sections.hpp), one per observer; 8: the phase observer

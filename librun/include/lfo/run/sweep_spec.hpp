@@ -1,7 +1,7 @@
 // A sweep spec (docs/sweeps.md): a base config, fixed overrides, a grid over config keys (the
 // product of [grid]'s lists, times one axis of [zip]'s equal-length lists) and the seeds of every
 // point, and optionally a walk ([walk]): one key stepped up and/or down, each step starting from
-// the previous step's final state (hysteresis). Parsing only: the tool turns points into runs.
+// the previous step's final state (hysteresis). Parsing only: sweep.hpp turns points into runs.
 #pragma once
 
 #include <cstdint>
@@ -11,11 +11,13 @@
 #include <utility>
 #include <vector>
 
-namespace lfo::tools {
+#include "lfo/base/error.hpp"
+
+namespace lfo::run {
 
 /// Bad sweep spec: the message names the key and what is allowed (exit status 2).
-struct SweepSpecError : std::runtime_error {
-  using std::runtime_error::runtime_error;
+struct SweepSpecError : lfo::Error {
+  explicit SweepSpecError(const std::string& what) : lfo::Error(lfo::ErrorKind::sweep_spec, what) {}
 };
 
 struct SweepPoint {
@@ -44,4 +46,4 @@ struct SweepSpec {
 /// any run starts). Throws SweepSpecError naming the key.
 SweepSpec read_sweep_spec(const std::filesystem::path& file);
 
-}  // namespace lfo::tools
+}  // namespace lfo::run

@@ -1,4 +1,4 @@
-#include "sweep_spec.hpp"
+#include "lfo/run/sweep_spec.hpp"
 
 #include <toml++/toml.h>
 
@@ -12,7 +12,7 @@
 #include "lfo/base/hash.hpp"
 #include "lfo/sim/config.hpp"
 
-namespace lfo::tools {
+namespace lfo::run {
 namespace {
 
 [[noreturn]] void fail(const SweepSpec& s, const std::string& msg) { throw SweepSpecError(s.path.string() + ": " + msg); }
@@ -245,4 +245,4 @@ SweepSpec read_sweep_spec(const std::filesystem::path& file) {
   return s;
 }
 
-}  // namespace lfo::tools
+}  // namespace lfo::run

@@ -1,0 +1,41 @@
+// lfo's one exception hierarchy: every error lfo raises on bad input is an lfo::Error of a kind,
+// whose message is the tools' one line (it names the key, the file or the flag and what is
+// allowed). The tools map every lfo::Error to exit status 2 (bad input); the Python module maps
+// each kind to a subclass of lfo.Error (docs/python.md). Anything else (std::bad_alloc, a failed
+// write) is a runtime failure: exit status 1.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+namespace lfo {
+
+enum class ErrorKind {
+  configuration,  ///< a config file, --set or a key set by name (lfo::sim::ConfigError)
+  checkpoint,     ///< a checkpoint or final state that cannot be used (lfo::sim::io::CheckpointError)
+  input,          ///< a flag, a folder or a file that is not what it should be (lfo::model::InputError, lfo::run::BadInput)
+  sweep_spec,     ///< a sweep spec (lfo::run::SweepSpecError)
+};
+
+/// The kind's name as the docs and the Python module spell it ("configuration", …).
+constexpr std::string_view to_string(ErrorKind k) {
+  switch (k) {
+    case ErrorKind::configuration: return "configuration";
+    case ErrorKind::checkpoint: return "checkpoint";
+    case ErrorKind::input: return "input";
+    case ErrorKind::sweep_spec: return "sweep_spec";
+  }
+  return "input";
+}
+
+class Error : public std::runtime_error {
+ public:
+  Error(ErrorKind kind, const std::string& what) : std::runtime_error(what), kind_(kind) {}
+  ErrorKind kind() const noexcept { return kind_; }
+
+ private:
+  ErrorKind kind_;
+};
+
+}  // namespace lfo

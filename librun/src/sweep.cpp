@@ -1,0 +1,279 @@
+#include "lfo/run/sweep.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "lfo/sim/config.hpp"
+#include "lfo/sim/io/files.hpp"
+#include "lfo/sim/simulation.hpp"
+
+namespace lfo::run {
+
+namespace fs = std::filesystem;
+using lfo::sim::Params;
+
+Shard parse_shard(const std::string& text) {
+  if (text.empty()) return {};
+  auto number = [](const std::string& v, const char* what) {
+    std::size_t used = 0;
+    long long x = -1;
+    try {
+      x = std::stoll(v, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != v.size() || x < 0 || x > (1LL << 40))
+      throw BadInput(std::string("--shard: ") + what + " '" + v.substr(0, 40) + "' is not an integer in 0 … 2^40");
+    return static_cast<std::size_t>(x);
+  };
+  Shard s;
+  if (text == "auto") {
+    const char* id = std::getenv("SLURM_ARRAY_TASK_ID");
+    const char* count = std::getenv("SLURM_ARRAY_TASK_COUNT");
+    const char* min = std::getenv("SLURM_ARRAY_TASK_MIN");
+    if (!id || !count)
+      throw BadInput("--shard auto: SLURM_ARRAY_TASK_ID and SLURM_ARRAY_TASK_COUNT are not set (not a SLURM array task? give --shard I/N)");
+    const std::size_t first = min ? number(min, "SLURM_ARRAY_TASK_MIN") : 0, task = number(id, "SLURM_ARRAY_TASK_ID");
+    if (task < first) throw BadInput("--shard auto: SLURM_ARRAY_TASK_ID is below SLURM_ARRAY_TASK_MIN");
+    s.index = task - first, s.count = number(count, "SLURM_ARRAY_TASK_COUNT");
+  } else {
+    const auto slash = text.find('/');
+    if (slash == std::string::npos) throw BadInput("--shard '" + text.substr(0, 40) + "': allowed I/N with 0 ≤ I < N, or auto");
+    s.index = number(text.substr(0, slash), "I"), s.count = number(text.substr(slash + 1), "N");
+  }
+  if (s.count < 1 || s.index >= s.count)
+    throw BadInput("--shard " + std::to_string(s.index) + "/" + std::to_string(s.count) + ": allowed I/N with N ≥ 1 and 0 ≤ I < N");
+  return s;
+}
+
+std::vector<SweepRun> resolve_sweep(const SweepSpec& spec, const fs::path& root) {
+  // A walk's step continues from the previous step's run of the same seed, by absolute path.
+  const fs::path abs_root = fs::absolute(root).lexically_normal();
+  // Point-major resolution (every point of every seed before anything is written: bad input
+  // fails here), then dealt out seed-major.
+  std::vector<SweepRun> by_point;
+  for (const auto& pt : spec.points)
+    for (std::int64_t s : spec.seeds) {
+      std::vector<std::string> sets = spec.sets(pt);
+      sets.push_back("init.seed=" + std::to_string(s));
+      if (pt.previous >= 0) {
+        const fs::path from = abs_root / spec.points[static_cast<std::size_t>(pt.previous)].name / seed_folder(s);
+        // As values, not text: a path with quotes or backslashes is written escaped.
+        sets.push_back(lfo::sim::override_for("init.kind", std::string("continue")));
+        sets.push_back(lfo::sim::override_for("init.continue_from", from.string()));
+      }
+      SweepRun r;
+      r.point = &pt, r.seed = s, r.dir = fs::path(pt.name) / seed_folder(s);
+      try {
+        r.params = load_params(spec.base, sets);
+      } catch (const lfo::sim::ConfigError& e) {
+        throw BadInput("sweep point " + pt.name + ": " + e.what());
+      }
+      by_point.push_back(std::move(r));
+    }
+  // Seed-major order: every point's first seed runs before any point's second, so a sweep cut
+  // short (a session, a SLURM time limit) leaves every point with some seeds, not half the
+  // points with all of them. A walk's steps run in order, one chain per seed and grid point.
+  std::vector<SweepRun> order;
+  order.reserve(by_point.size());
+  for (std::size_t si = 0; si < spec.seeds.size(); ++si)
+    for (std::size_t pi = 0; pi < spec.points.size(); ++pi) order.push_back(std::move(by_point[pi * spec.seeds.size() + si]));
+  std::size_t chains = 0;
+  const SweepPoint* chain_point = nullptr;
+  std::int64_t chain_seed = -1;
+  for (std::size_t u = 0; u < order.size(); ++u) {
+    SweepRun& r = order[u];
+    const bool same_chain = r.point->previous >= 0 && chain_seed == r.seed &&
+                            chain_point == &spec.points[static_cast<std::size_t>(r.point->previous)];
+    if (!same_chain) ++chains;
+    chain_point = r.point, chain_seed = r.seed;
+    r.unit = u, r.chain = chains - 1;
+  }
+  return order;
+}
+
+void check_sweep_folder(const SweepSpec& spec, const fs::path& root, bool force) {
+  if (fs::exists(root / "sweep.json")) {
+    std::ifstream in(root / "sweep.json");
+    const nlohmann::json m = nlohmann::json::parse(in, nullptr, false);
+    const std::string old = m.is_object() && m.contains("spec_hash") && m["spec_hash"].is_string() ? m["spec_hash"].get<std::string>() : "";
+    if (old != spec.hash && !force)
+      throw BadInput("'" + root.string() + "' holds a sweep of another spec (sweep.json, spec hash " + old.substr(0, 16) +
+                     "): use another --out, or --force to redo the runs whose config changed");
+  } else if (fs::exists(root) && !fs::is_directory(root)) {
+    throw BadInput("--out '" + root.string() + "' exists and is not a folder");
+  }
+}
+
+SweepPlan plan_sweep(const SweepSpec& spec, const std::vector<SweepRun>& runs, const fs::path& root, const Shard& shard, bool force) {
+  check_sweep_folder(spec, root, force);
+  fs::create_directories(root);
+  SweepPlan plan;
+  plan.runs = runs.size();
+  const bool walk = !spec.walk_key.empty();
+  std::size_t chain = static_cast<std::size_t>(-1);
+  bool chain_dirty = false;
+  for (const SweepRun& r : runs) {
+    if (r.chain != chain) chain = r.chain, chain_dirty = false;
+    // A shard takes whole chains (a walk's steps run in order in one process), else single runs.
+    if (!shard.mine(r.shard_unit(walk))) {
+      ++plan.others;
+      continue;
+    }
+    const fs::path d = root / r.dir;
+    auto add = [&](std::unique_ptr<Job> j) {
+      plan.jobs.push_back(std::move(j));
+      plan.chain_of.push_back(r.chain);
+      chain_dirty = r.point->walk_step >= 0;
+    };
+    if (chain_dirty) {  // an earlier step runs again: every later step starts from its new state
+      add(fresh_job(d, r.params));
+      continue;
+    }
+    const std::string toml = lfo::sim::to_toml(r.params);
+    if (fs::exists(d / "config.toml")) {
+      std::ifstream in(d / "config.toml");
+      std::stringstream ss;
+      ss << in.rdbuf();
+      const bool same = ss.str() == toml;
+      if (!same && !force) throw BadInput("'" + d.string() + "' holds a run of another config (the base config changed?): --force redoes it");
+      if (same && finished_run(d)) {
+        ++plan.skipped;
+        continue;  // a finished step's final_state.bin serves the next
+      }
+      if (same) {
+        add(resume_job(d));  // from its checkpoint, or afresh when it never wrote one
+        continue;
+      }
+    }
+    add(fresh_job(d, r.params));
+  }
+  return plan;
+}
+
+void write_manifest(const fs::path& root, const SweepSpec& spec) {
+  nlohmann::json m;
+  m["format"] = "lfo sweep 1";
+  m["lfo_version"] = LFO_VERSION;
+  m["spec"] = fs::absolute(spec.path).string();
+  m["spec_hash"] = spec.hash;
+  m["base"] = spec.base.empty() ? "built-in column (data/configs/column.toml)" : spec.base;
+  m["set"] = spec.fixed;
+  m["swept"] = spec.swept;
+  m["walk"] = spec.walk_key.empty() ? nlohmann::json(nullptr) : nlohmann::json(spec.walk_key);
+  m["seeds"] = spec.seeds;
+  m["points"] = nlohmann::json::array();
+  std::size_t finished = 0, total = 0;
+  for (const auto& pt : spec.points) {
+    nlohmann::json jp;
+    jp["name"] = pt.name;
+    jp["keys"] = nlohmann::json::object();
+    for (const auto& [k, v] : pt.keys)
+      jp["keys"][k] = nlohmann::json::parse(v, nullptr, false).is_discarded() ? nlohmann::json(v) : nlohmann::json::parse(v);
+    if (pt.walk_step >= 0) {
+      jp["walk_step"] = pt.walk_step, jp["walk_leg"] = pt.walk_leg;
+      jp["continues"] = pt.previous >= 0 ? nlohmann::json(spec.points[static_cast<std::size_t>(pt.previous)].name) : nlohmann::json(nullptr);
+    }
+    jp["runs"] = nlohmann::json::array();
+    for (std::int64_t s : spec.seeds) {
+      const fs::path rel = fs::path(pt.name) / seed_folder(s);
+      const fs::path d = root / rel;
+      const std::string status = finished_run(d) ? "finished" : fs::exists(d / "checkpoint.bin") ? "interrupted" : "pending";
+      finished += status == "finished", ++total;
+      jp["runs"].push_back({{"seed", s}, {"dir", rel.string()}, {"status", status},
+                            {"summary", status == "finished" ? nlohmann::json((rel / "summary.json").string()) : nlohmann::json(nullptr)}});
+    }
+    m["points"].push_back(jp);
+  }
+  m["runs_finished"] = finished;
+  m["runs_total"] = total;
+  lfo::sim::io::write_file_atomic(root / "sweep.json", m.dump(2) + "\n");
+}
+
+std::vector<ManifestRun> read_manifest(const fs::path& root) {
+  const fs::path manifest = root / "sweep.json";
+  std::ifstream in(manifest);
+  const nlohmann::json m = nlohmann::json::parse(in, nullptr, false);
+  if (!m.is_object() || !m.contains("points") || !m["points"].is_array()) throw BadInput(manifest.string() + ": not an lfo sweep manifest");
+  std::vector<ManifestRun> out;
+  for (const auto& pt : m["points"])
+    for (const auto& r : pt.value("runs", nlohmann::json::array())) {
+      ManifestRun mr;
+      mr.point = pt.value("name", "");
+      mr.keys = pt.value("keys", nlohmann::json::object());
+      mr.seed = r.value("seed", std::int64_t{0});
+      const std::string rel = r.value("dir", "");
+      mr.dir = rel.empty() ? fs::path() : root / rel;
+      out.push_back(std::move(mr));
+    }
+  return out;
+}
+
+std::vector<std::string> expand_run_folders(const std::vector<std::string>& dirs, std::map<std::string, nlohmann::json>& point_of,
+                                            std::vector<std::string>& notes) {
+  std::vector<std::string> out;
+  for (const auto& d : dirs) {
+    if (!fs::exists(fs::path(d) / "sweep.json")) {
+      const std::vector<fs::path> members = ensemble_members(d);
+      if (members.empty()) {
+        out.push_back(d);
+        continue;
+      }
+      std::vector<std::string> used, skipped;
+      for (const auto& m : members) {
+        const std::string name = m.filename().string();
+        if (finished_run(m)) {
+          out.push_back(m.string());
+          used.push_back(name);
+        } else {
+          skipped.push_back(name + (fs::exists(m / "checkpoint.bin") ? " (interrupted)" : " (not finished)"));
+        }
+      }
+      std::string note = d + ": an ensemble folder: " + std::to_string(used.size()) + " of " + std::to_string(members.size()) + " members used";
+      if (!used.empty()) note += " (" + used.front() + (used.size() > 1 ? " … " + used.back() : "") + ")";
+      if (!skipped.empty()) {
+        note += "; left out";
+        for (const auto& k : skipped) note += " " + k;
+        note += " (lfo-sim resume " + d + " finishes them)";
+      }
+      notes.push_back(note);
+      if (used.empty()) throw BadInput(d + ": an ensemble folder with no finished member (lfo-sim resume " + d + " finishes them)");
+      continue;
+    }
+    std::size_t pending = 0;
+    for (const ManifestRun& r : read_manifest(d)) {
+      // The folder, not the manifest's status, says whether a run has finished: the manifest is
+      // written when a sweep starts and ends, and a sweep may be running.
+      if (r.dir.empty() || !fs::exists(r.dir / "summary.json")) {
+        ++pending;
+        continue;
+      }
+      out.push_back(r.dir.string());
+      point_of[r.dir.string()] = {{"point", r.point}, {"sweep_keys", r.keys}};
+    }
+    if (pending > 0)
+      notes.push_back(d + ": " + std::to_string(pending) + " runs of the sweep are not finished (lfo-sim sweep completes them); left out");
+  }
+  if (out.empty()) throw BadInput("no finished run to fit");
+  return out;
+}
+
+double calibrate_seconds_per_run(const Params& given, const std::atomic<bool>& stop) {
+  Params p = given;
+  p.init.kind = lfo::sim::InitKind::lattice, p.init.continue_from.clear();  // a walk's step calibrates from the lattice
+  lfo::sim::Simulation sim(p);
+  // The first periods after the lattice melts are cheap (the column is still dilute): time the
+  // second 20 periods (or 2% of the run), not the first.
+  const double piece = std::min(0.02 * p.derived.t_end, p.derived.period > 0 ? 20 * p.derived.period : 20.0);
+  sim.advance_to(piece, &stop);
+  const double t1 = sim.time();
+  const auto t0 = std::chrono::steady_clock::now();
+  sim.advance_to(2 * piece, &stop);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return wall * p.derived.t_end / std::max(sim.time() - t1, 1e-12);
+}
+
+}  // namespace lfo::run
