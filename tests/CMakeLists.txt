@@ -26,6 +26,7 @@ lfo_add_test(test_model_phase SOURCES model/test_phase.cpp LIBS lfo::model)
 lfo_add_test(test_model_ode SOURCES model/test_ode.cpp LIBS lfo::model Boost::headers)
 lfo_add_test(test_model_hydro SOURCES model/test_hydro.cpp LIBS lfo::model)
 lfo_add_test(test_model_forcing SOURCES model/test_forcing.cpp LIBS lfo::model)
+lfo_add_test(test_run SOURCES run/test_run.cpp LIBS lfo::run)
 
 # The command-line tools: exit codes and one-line errors.
 if(LFO_BUILD_TOOLS)
