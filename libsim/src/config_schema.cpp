@@ -1,6 +1,7 @@
 #include "lfo/sim/config_schema.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace lfo::sim {
 namespace {
@@ -89,6 +90,22 @@ std::span<const KeySpec> config_schema() { return kSchema; }
 const KeySpec* find_key(std::string_view key) {
   const auto* it = std::find_if(std::begin(kSchema), std::end(kSchema), [&](const KeySpec& s) { return s.key == key; });
   return it == std::end(kSchema) ? nullptr : it;
+}
+
+nlohmann::json config_schema_json() {
+  nlohmann::json out = nlohmann::json::array();
+  for (const KeySpec& k : config_schema()) {
+    nlohmann::json row{{"key", k.key}, {"type", to_string(k.type)}, {"unit", k.unit}, {"default", k.default_text},
+                       {"allowed", k.allowed}, {"meaning", k.meaning}};
+    if (k.type == KeyType::number || k.type == KeyType::integer || k.type == KeyType::numbers) {
+      row["min"] = std::isfinite(k.lo) ? nlohmann::json(k.lo) : nlohmann::json(nullptr);
+      row["max"] = std::isfinite(k.hi) ? nlohmann::json(k.hi) : nlohmann::json(nullptr);
+      row["min_exclusive"] = k.lo_open;
+      row["max_exclusive"] = k.hi_open && std::isfinite(k.hi);
+    }
+    out.push_back(row);
+  }
+  return out;
 }
 
 }  // namespace lfo::sim

@@ -280,10 +280,7 @@ int cmd_phase(const std::vector<std::string>& given, const PhaseOptions& o) {
   nlohmann::json out = nlohmann::json::array();
   for (const auto& d : dirs) {
     const RunData r = read_run(d);
-    if (!r.phase.present) throw InputError(d + ": the run has no phase observer (output.phase = false, or written before lfo 0.2)");
-    nlohmann::json j = phase_json(classify(r.phase, t));
-    j["dir"] = d;
-    j["S"] = num(r.strength), j["A"] = num(r.amplitude), j["gamma"] = num(r.gamma), j["lx"] = r.lx, j["ly"] = r.ly, j["seed"] = r.seed;
+    nlohmann::json j = phase_row_json(r, t);
     if (const auto it = point_of.find(d); it != point_of.end()) j.update(it->second);
     out.push_back(j);
   }
@@ -330,36 +327,6 @@ struct PredictOptions {
   bool control_given = false;  ///< a control parameter of --hydro was given on the command line
 };
 
-/// The hydrodynamic model's JSON (keys are a public contract: omega0_hydro, Q_hydro, z_cm_hydro,
-/// phi_max_hydro, ... — docs/model.md "Hydrodynamic model").
-nlohmann::json hydro_json(const hydro::Prediction& r) {
-  const hydro::Steady& s = r.steady;
-  const hydro::Mode& m = r.modes.lfo;
-  nlohmann::json j;
-  j["model"] = "hydro";
-  j["amplitude"] = r.params.amplitude, j["strength"] = r.params.strength, j["filling"] = r.params.filling;
-  j["restitution"] = r.params.restitution, j["beta0"] = r.params.beta0, j["friction"] = r.params.friction;
-  j["lx"] = r.params.lx, j["ly"] = r.params.ly, j["side_walls"] = r.params.side_walls;
-  j["drive"] = r.params.drive == hydro::Drive::sine ? "sine" : "biparabolic";
-  j["omega"] = std::sqrt(r.params.strength) / r.params.amplitude;
-  j["omega0_unit"] = "rad/t_g";
-  j["omega0_hydro"] = m.omega0, j["Q_hydro"] = m.Q, j["omega_d_hydro"] = m.omega_d, j["growth_hydro"] = m.growth;
-  j["mode_cluster_share"] = m.cluster_share;
-  j["z_cm_hydro"] = s.z_cm, j["phi_max_hydro"] = s.phi_max, j["z_phi_max_hydro"] = s.z_phi_max;
-  j["density_inversion_hydro"] = s.density_inversion, j["T_floor_hydro"] = s.T_floor, j["energy_input_hydro"] = s.energy_input;
-  j["e_eff"] = s.e_eff, j["e_wall_eff"] = s.e_wall, j["rotational_ratio"] = s.rotational_ratio;
-  j["rho_g_hydro"] = s.rho_g, j["m_g_hydro"] = s.m_g, j["m_s_hydro"] = s.m_s, j["h_g_hydro"] = s.h_g;
-  j["h_cushion_hydro"] = s.h_cushion > 0 ? nlohmann::json(s.h_cushion) : nlohmann::json();
-  j["omega0_continuum_hydro"] = num(r.omega0_continuum > 0 ? r.omega0_continuum : NAN);
-  j["omega0_thermodynamic_hydro"] = r.omega0_thermodynamic;
-  j["omega0_cushion_hydro"] = num(r.omega0_cushion > 0 ? r.omega0_cushion : NAN);
-  nlohmann::json others = nlohmann::json::array();
-  for (const auto& o : r.modes.others) others.push_back({{"omega0", o.omega0}, {"Q", o.Q}, {"omega_d", o.omega_d}, {"growth", o.growth}});
-  j["modes_next"] = others;
-  j["cells"] = r.params.cells, j["mode_cells"] = r.params.mode_cells;
-  j["energy_balance"] = s.energy_balance, j["pseudo_steps"] = s.pseudo_steps, j["newton_iterations"] = s.newton_iterations;
-  return j;
-}
 
 /// The steady profile as CSV (one row per cell), written atomically.
 void write_hydro_profile(const std::string& path, const hydro::Steady& s) {

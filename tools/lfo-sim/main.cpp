@@ -94,19 +94,7 @@ void print_derived(const Params& p) {
 int cmd_keys(bool json) {
   using lfo::sim::KeySpec;
   if (json) {
-    nlohmann::json out = nlohmann::json::array();
-    for (const KeySpec& k : lfo::sim::config_schema()) {
-      nlohmann::json row{{"key", k.key}, {"type", lfo::sim::to_string(k.type)}, {"unit", k.unit}, {"default", k.default_text},
-                         {"allowed", k.allowed}, {"meaning", k.meaning}};
-      if (k.type == lfo::sim::KeyType::number || k.type == lfo::sim::KeyType::integer || k.type == lfo::sim::KeyType::numbers) {
-        row["min"] = std::isfinite(k.lo) ? nlohmann::json(k.lo) : nlohmann::json(nullptr);
-        row["max"] = std::isfinite(k.hi) ? nlohmann::json(k.hi) : nlohmann::json(nullptr);
-        row["min_exclusive"] = k.lo_open;
-        row["max_exclusive"] = k.hi_open && std::isfinite(k.hi);
-      }
-      out.push_back(row);
-    }
-    std::cout << out.dump(2) << "\n";
+    std::cout << lfo::sim::config_schema_json().dump(2) << "\n";
     return kExitOk;
   }
   for (const KeySpec& k : lfo::sim::config_schema())

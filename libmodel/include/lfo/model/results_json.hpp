@@ -57,4 +57,12 @@ struct FitOptions {
 nlohmann::json fit_json(const std::vector<RunData>& runs, const FitOptions& o,
                         const std::map<std::string, nlohmann::json>& point_of, std::vector<std::string>& notes);
 
+/// `lfo-model predict --hydro --json`: the hydrodynamic model's prediction, its inputs, every
+/// mode and the paper's models on its profile.
+nlohmann::json hydro_json(const hydro::Prediction& r);
+
+/// One row of `lfo-model phase --json`: the run's label with thresholds `t`, its folder and
+/// control parameters. InputError for a run without the phase observer.
+nlohmann::json phase_row_json(const RunData& r, const PhaseThresholds& t = {});
+
 }  // namespace lfo::model

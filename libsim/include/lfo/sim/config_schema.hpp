@@ -5,6 +5,8 @@
 // contract: added to, never renamed.
 #pragma once
 
+#include <nlohmann/json.hpp>
+
 #include <cstdint>
 #include <limits>
 #include <span>
@@ -35,5 +37,9 @@ struct KeySpec {
 std::span<const KeySpec> config_schema();
 /// The spec of `key`; nullptr for an unknown key.
 const KeySpec* find_key(std::string_view key);
+
+/// The schema as JSON (`lfo-sim keys --json`, `lfo.keys()`): per key its key, type, unit, default,
+/// allowed, meaning, and for numbers min, max (null: unbounded), min_exclusive, max_exclusive.
+nlohmann::json config_schema_json();
 
 }  // namespace lfo::sim
