@@ -27,6 +27,7 @@ option(LFO_CHECK_INVARIANTS "Check engine invariants (overlap, box) at every eve
 option(LFO_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(LFO_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(LFO_BUILD_TOOLS "Build lfo-sim and lfo-model" ON)
+option(LFO_BUILD_PYTHON "Build the Python module (import lfo) when pybind11 and the Python headers are present" ON)
 option(LFO_IPO "Link-time optimisation of the engine and the programs that run it (not with sanitizers)" ON)
 
 # Link-time optimisation lets the event loop inline across the engine's files (src/engine/):
@@ -93,6 +94,10 @@ add_subdirectory(libsim)
 add_subdirectory(librun)
 if(LFO_BUILD_TOOLS)
   add_subdirectory(tools)
+endif()
+set(LFO_PYTHON_BUILT OFF)
+if(LFO_BUILD_PYTHON AND NOT LFO_SANITIZE)   # a sanitizer build would need its runtime preloaded into python
+  add_subdirectory(python)
 endif()
 if(LFO_BUILD_TESTS)
   enable_testing()

@@ -74,6 +74,14 @@ if(LFO_BUILD_TOOLS)
            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/exit_codes.cmake)
 endif()
 
+# import lfo (python/): each binding against the tools to the bit, its errors, Ctrl-C and resume,
+# and the module from an install prefix.
+if(LFO_PYTHON_BUILT AND LFO_BUILD_TOOLS)
+  add_test(NAME python.lfo COMMAND ${LFO_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python.lfo PROPERTIES TIMEOUT 300
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;LFO_SIM=$<TARGET_FILE:lfo-sim>;LFO_MODEL=$<TARGET_FILE:lfo-model>;LFO_SOURCE_DIR=${PROJECT_SOURCE_DIR};MPLBACKEND=Agg")
+endif()
+
 # cmake --install gives a package that an outside project finds with find_package(lfo).
 # (Not in a sanitizer build: the example would need the sanitizers' link flags too.)
 if(NOT LFO_SANITIZE)
