@@ -18,6 +18,8 @@ packages=(
   nlohmann-json3-dev   # JSON output
   libhdf5-dev          # run folder
   python3-numpy python3-matplotlib python3-h5py   # data/studies/*.py: reports and figures (tested)
+  pybind11-dev python3-dev python3-pytest          # import lfo (python/) and its tests
+  python3-pandas python3-tqdm                      # lfo.fit as a DataFrame, progress bars (optional at run time)
 )
 
 missing=()

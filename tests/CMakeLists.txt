@@ -74,6 +74,8 @@ if(LFO_BUILD_TOOLS)
            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/exit_codes.cmake)
 endif()
 
+add_test(NAME layers.include_graph COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/layers.cmake)
+
 # import lfo (python/): each binding against the tools to the bit, its errors, Ctrl-C and resume,
 # and the module from an install prefix.
 if(LFO_PYTHON_BUILT AND LFO_BUILD_TOOLS)
@@ -85,8 +87,12 @@ endif()
 # cmake --install gives a package that an outside project finds with find_package(lfo).
 # (Not in a sanitizer build: the example would need the sanitizers' link flags too.)
 if(NOT LFO_SANITIZE)
+set(_lfo_py_args "")
+if(LFO_PYTHON_BUILT)
+  set(_lfo_py_args -DPYTHON=${LFO_PYTHON_EXECUTABLE} -DPYDIR=${LFO_PYTHON_INSTALL_DIR})
+endif()
 add_test(NAME install.find_package COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR}
-         -DSRC=${PROJECT_SOURCE_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install_work
+         -DSRC=${PROJECT_SOURCE_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install_work ${_lfo_py_args}
          -P ${CMAKE_CURRENT_SOURCE_DIR}/install/consume.cmake)
 set_tests_properties(install.find_package PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 endif()

@@ -5,6 +5,16 @@ execute_process(COMMAND ${CMAKE_COMMAND} --install ${BUILD} --prefix ${WORK}/pre
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "cmake --install failed: ${rc}")
 endif()
+# import lfo from the prefix alone (issue #23): a fresh interpreter in another folder, the build
+# tree off the path; the module must come from PREFIX/LFO_PYTHON_INSTALL_DIR and work.
+if(PYTHON)
+  execute_process(COMMAND ${CMAKE_COMMAND} -E env --unset=PYTHONPATH PYTHONPATH=${WORK}/prefix/${PYDIR}
+                  ${PYTHON} -c "import lfo, os; assert os.path.realpath(lfo.__file__).startswith(os.path.realpath('${WORK}/prefix')), lfo.__file__; p = lfo.predict(rho_g=0.5, m_s=2, h_g=16.7); print('omega0_continuum =', p['omega0_continuum']); print('period =', lfo.Config().check()['period'])"
+                  WORKING_DIRECTORY ${WORK} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0 OR NOT out MATCHES "omega0_continuum = 0.5\n")
+    message(FATAL_ERROR "import lfo from the install prefix failed (${rc}):\n${out}\n${err}")
+  endif()
+endif()
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${SRC}/docs/examples -B ${WORK}/build -DCMAKE_PREFIX_PATH=${WORK}/prefix
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)

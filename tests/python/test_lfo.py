@@ -310,3 +310,62 @@ def test_help_is_useful():
         obj = getattr(lfo, name)
         if callable(obj) and not isinstance(obj, type(lfo.Error)) or isinstance(obj, type) and not issubclass(obj, BaseException):
             assert obj.__doc__ and len(obj.__doc__) > 40, name
+
+
+# --- the docs -----------------------------------------------------------------------------------
+def python_blocks(doc):
+    text = open(os.path.join(SRC, "docs", doc)).read()
+    blocks, inside = [], None
+    for line in text.splitlines():
+        if inside is None and line.strip() == "```python":
+            inside = []
+        elif inside is not None and line.strip() == "```":
+            blocks.append("\n".join(inside))
+            inside = None
+        elif inside is not None:
+            inside.append(line)
+    assert blocks, f"docs/{doc} has no python block"
+    return blocks
+
+
+def docs_folder(tmp_path):
+    """A folder laid out as the repository's top after a build: build/, data/ and docs/ linked."""
+    build = os.path.dirname(os.path.dirname(os.path.dirname(os.path.realpath(lfo.__file__))))  # BUILD/python/lfo/__init__.py → BUILD
+    os.symlink(build, tmp_path / "build")
+    for d in ("data", "docs"):
+        os.symlink(os.path.join(os.path.realpath(SRC), d), tmp_path / d)
+    return tmp_path
+
+
+def run_python(code, cwd):
+    r = subprocess.run([sys.executable, "-c", code], cwd=cwd, capture_output=True, text=True, env={**os.environ, "MPLBACKEND": "Agg"})
+    assert r.returncode == 0, f"the docs' snippet failed:\n{code}\n--- stderr:\n{r.stderr}"
+    return r.stdout
+
+
+def test_python_md_snippets_work_as_written(tmp_path):
+    cwd = docs_folder(tmp_path)
+    for code in python_blocks("python.md"):
+        run_python(code, cwd)
+    assert lfo.status(cwd / "runs" / "first" / "seed-0003") == "finished"
+
+
+def test_file_formats_snippet_works_as_written(tmp_path):
+    cwd = docs_folder(tmp_path)
+    (code,) = python_blocks("file-formats.md")
+    first = code.splitlines()[0]
+    assert first.startswith("# the run: build/tools/lfo-sim run"), first
+    cmd = first[len("# the run: "):].split()
+    subprocess.run(cmd, cwd=cwd, check=True)
+    out = run_python(code, cwd)
+    assert "omega0_fit" in out and "samples; mean z_cm" in out
+
+
+def test_the_example_plots_headless(tmp_path):
+    r = subprocess.run([sys.executable, os.path.join(SRC, "docs", "examples", "first_column.py"), "--out", str(tmp_path / "ex"),
+                        "--periods", "100", "--seeds", "1-2", "--jobs", "2"], capture_output=True, text=True,
+                       env={**os.environ, "MPLBACKEND": "Agg"})
+    assert r.returncode == 0, r.stderr
+    assert "omega0 (fit of the spectrum)" in r.stdout and "hydro" in r.stdout
+    png = tmp_path / "ex" / "first_column.png"
+    assert png.exists() and slurp(png)[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 20000

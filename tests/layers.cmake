@@ -1,0 +1,22 @@
+# The layers (ARCHITECTURE.md): libbase ◄── libsim, libmodel ◄── librun ◄── tools, python. Each
+# library includes only those below it: libmodel never libsim, and nothing under libsim,
+# libmodel or libbase includes librun. Fails naming the file and the include.
+foreach(pair "libbase|lfo/(sim|model|run)/" "libsim|lfo/(model|run)/" "libmodel|lfo/(sim|run)/" "librun|\\.\\./common/")
+  string(FIND "${pair}" "|" bar)
+  string(SUBSTRING "${pair}" 0 ${bar} dir)
+  math(EXPR from "${bar} + 1")
+  string(SUBSTRING "${pair}" ${from} -1 pattern)
+  file(GLOB_RECURSE files ${SRC}/${dir}/*.hpp ${SRC}/${dir}/*.cpp ${SRC}/${dir}/*.in)
+  foreach(f ${files})
+    file(STRINGS ${f} lines REGEX "^[ \t]*#[ \t]*include")
+    foreach(l ${lines})
+      if(l MATCHES "${pattern}")
+        string(APPEND bad "\n  ${f}: ${l}")
+      endif()
+    endforeach()
+  endforeach()
+endforeach()
+if(bad)
+  message(FATAL_ERROR "a library includes a layer above it (ARCHITECTURE.md, Layers):${bad}")
+endif()
+message(STATUS "layers hold: libbase <- libsim, libmodel <- librun <- tools, python")
