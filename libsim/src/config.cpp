@@ -420,6 +420,14 @@ Params parse_config(std::string_view toml_text, std::span<const std::string> ove
   }
 
   Params p;
+  // Every plain key (config_schema.cpp binds it to its member): the schema's type, range and
+  // default. The keys below are those of a group, a choice or a condition.
+  for (const KeySpec& k : config_schema()) {
+    if (!k.field) continue;
+    const FieldRef f = k.field(p);
+    if (double* const* x = std::get_if<double*>(&f)) **x = r.number(k.key);
+    else if (bool* const* b = std::get_if<bool*>(&f)) **b = r.boolean(k.key);
+  }
   // [box]
   p.box.x = r.choice("box.x", SideBoundary::wall, kSide);
   p.box.y = r.choice("box.y", SideBoundary::wall, kSide);
@@ -440,8 +448,6 @@ Params parse_config(std::string_view toml_text, std::span<const std::string> ove
   } else {
     r.fail("missing required key 'particles.n' or 'particles.filling' (number of particles, or N/(lx ly))");
   }
-  p.particles.rough = r.boolean("particles.rough");
-  p.particles.inertia_factor = r.number("particles.inertia_factor");
 
   // [drive]
   p.drive.shape = r.choice("drive.shape", DriveShape::biparabolic, kShape);
@@ -473,15 +479,8 @@ Params parse_config(std::string_view toml_text, std::span<const std::string> ove
   p.collision = read_collision(r, "collision", paper);
   p.wall_collision = read_collision(r, "wall_collision", p.collision);
 
-  // [gravity]
-  p.gravity.g = r.number("gravity.g");
-
   // [init]
   p.init.kind = r.choice("init.kind", InitKind::lattice, kInit);
-  p.init.spacing = r.number("init.spacing");
-  p.init.perturbation = r.number("init.perturbation");
-  p.init.temperature = r.number("init.temperature");
-  p.init.rotational_temperature = r.number("init.rotational_temperature");
   if (r.has("init.z0")) p.init.z0 = r.number("init.z0");
   p.init.seed = static_cast<std::uint64_t>(r.integer("init.seed"));
   p.init.continue_from = r.text("init.continue_from", "");
@@ -513,29 +512,14 @@ Params parse_config(std::string_view toml_text, std::span<const std::string> ove
   }
   const double def_sample = p.drive.shape == DriveShape::none ? 0.1 : 0.05;
   p.run.sample_interval = r.number("run.sample_interval", def_sample);
-  // A run is never lost for more than 100 periods (or 100 t_g) of work by default (issue #12.5).
-  p.run.checkpoint_interval = r.number("run.checkpoint_interval");
-
-  // [output]
-  // Bins far below a diameter resolve nothing and their number grows without bound with the
-  // column's height (1e-308 would exhaust memory): at least 1e-3 d.
-  p.output.profile_bin = r.number("output.profile_bin");
-  p.output.snapshot_interval = r.number("output.snapshot_interval");
-  p.output.fields = r.boolean("output.fields");
-  p.output.field_bin = r.number("output.field_bin");
-  p.output.field_window = r.number("output.field_window");
+  // [output] (run.checkpoint_interval, the profile and field bins: plain keys, above)
   p.output.g_free = r.numbers("output.g_free", {1.0, 0.75, 1.5}, 1, 8);
-  p.output.phase = r.boolean("output.phase");
-  p.output.heat_flux = r.boolean("output.heat_flux");
   // Default 100 (T or t_g), or longer where a run has samples further apart or more than 65536
   // such windows; a value given is checked in resolve().
   p.output.phase_window = r.number("output.phase_window", std::max({100.0, p.run.sample_interval, p.run.duration / 65536.0}));
 
   // [engine]
-  p.engine.resting_guard = r.boolean("engine.resting_guard");
-  p.engine.cell_size = r.number("engine.cell_size");
   p.engine.neighbours = r.choice("engine.neighbours", NeighbourSearch::lists, kNeighbours);
-  p.engine.neighbour_shell = r.number("engine.neighbour_shell");
   p.engine.check_invariants = r.boolean("engine.check_invariants", EngineParams{}.check_invariants);
   // engine.riding: true, false or "auto" (the default), which resolve() decides.
   if (const std::optional<bool> riding = r.boolean_or_auto("engine.riding", std::nullopt)) {
@@ -544,8 +528,6 @@ Params parse_config(std::string_view toml_text, std::span<const std::string> ove
     p.engine.riding = false;
     p.engine.riding_choice.automatic = true;
   }
-  p.engine.ride_speed = r.number("engine.ride_speed");
-  p.engine.ride_gap = r.number("engine.ride_gap");
 
   try {
     resolve(p);  // converts periods to t_g and checks the cross-key constraints
@@ -575,64 +557,69 @@ Params default_config(std::span<const std::string> overrides) {
   return parse_config(default_config_text(), overrides, "built-in default (data/configs/column.toml)");
 }
 
+namespace {
+/// The value a resolved config writes for a key that is not plain (a group's member, a choice, a
+/// key written only in some modes); nullopt: not written for these parameters.
+std::optional<ConfigValue> special_value(const Params& p, std::string_view key) {
+  auto str = [](auto e) { return std::optional<ConfigValue>{std::string(to_string(e))}; };
+  const bool periods = p.run.unit == RunUnit::periods, driven = p.drive.shape != DriveShape::none;
+  const std::string_view sec = key.substr(0, key.find('.')), name = key.substr(key.find('.') + 1);
+  if (sec == "collision" || sec == "wall_collision") {
+    const CollisionParams& c = sec == "collision" ? p.collision : p.wall_collision;
+    if (name == "normal_restitution") return c.e_n;
+    if (name == "tangential_restitution") return c.beta0;
+    if (name == "friction") return c.mu;
+    if (name == "tc") return c.t_c;
+    if (name == "tc_tangential") return str(c.tc_tangential);
+  }
+  if (key == "box.lx") return p.box.lx;
+  if (key == "box.ly") return p.box.ly;
+  if (key == "box.lz") return p.box.z == ZBoundary::periodic ? std::optional<ConfigValue>(p.box.lz) : std::nullopt;
+  if (key == "box.x") return str(p.box.x);
+  if (key == "box.y") return str(p.box.y);
+  if (key == "box.z") return str(p.box.z);
+  if (key == "particles.n") return p.particles.n_from_filling ? std::nullopt : std::optional<ConfigValue>(p.particles.n);
+  if (key == "particles.filling") return p.particles.n_from_filling ? std::optional<ConfigValue>(p.particles.filling) : std::nullopt;
+  if (key == "drive.shape") return str(p.drive.shape);
+  if (key == "drive.amplitude") return driven ? std::optional<ConfigValue>(p.drive.amplitude) : std::nullopt;
+  for (auto [k, fk] : {std::pair{"drive.omega", FrequencyKey::omega}, std::pair{"drive.strength", FrequencyKey::strength},
+                       std::pair{"drive.gamma", FrequencyKey::gamma}})
+    if (key == k) return driven && p.drive.frequency_key == fk ? std::optional<ConfigValue>(p.drive.frequency_value) : std::nullopt;
+  if (key == "init.kind") return str(p.init.kind);
+  if (key == "init.z0") return p.init.z0 ? std::optional<ConfigValue>(*p.init.z0) : std::nullopt;
+  if (key == "init.seed") return ConfigValue(static_cast<std::int64_t>(p.init.seed));
+  if (key == "init.continue_from")
+    return p.init.kind == InitKind::continue_run ? std::optional<ConfigValue>(p.init.continue_from) : std::nullopt;
+  if (key == "run.periods") return periods ? std::optional<ConfigValue>(p.run.duration) : std::nullopt;
+  if (key == "run.transient_periods") return periods ? std::optional<ConfigValue>(p.run.transient) : std::nullopt;
+  if (key == "run.duration") return periods ? std::nullopt : std::optional<ConfigValue>(p.run.duration);
+  if (key == "run.transient") return periods ? std::nullopt : std::optional<ConfigValue>(p.run.transient);
+  if (key == "run.sample_interval") return p.run.sample_interval;
+  if (key == "output.g_free") return p.output.g_free;
+  if (key == "output.phase_window") return p.output.phase_window;
+  if (key == "engine.neighbours") return str(p.engine.neighbours);
+  if (key == "engine.check_invariants") return p.engine.check_invariants;
+  if (key == "engine.riding") return p.engine.riding;
+  throw std::logic_error("config: key '" + std::string(key) + "' has neither a field in the schema nor a value in special_value");
+}
+}  // namespace
+
+// In the schema's order (config_schema.cpp: also docs/config.md's), which is config.toml's.
 void visit_config(const Params& p, const ConfigVisitor& f) {
-  const bool periods = p.run.unit == RunUnit::periods;
-  auto str = [](auto e) { return ConfigValue{std::string(to_string(e))}; };
-  f("box", "lx", p.box.lx);
-  f("box", "ly", p.box.ly);
-  if (p.box.z == ZBoundary::periodic) f("box", "lz", p.box.lz);
-  f("box", "x", str(p.box.x));
-  f("box", "y", str(p.box.y));
-  f("box", "z", str(p.box.z));
-  if (p.particles.n_from_filling) f("particles", "filling", p.particles.filling);
-  else f("particles", "n", p.particles.n);
-  f("particles", "rough", p.particles.rough);
-  f("particles", "inertia_factor", p.particles.inertia_factor);
-  f("drive", "shape", str(p.drive.shape));
-  if (p.drive.shape != DriveShape::none) {
-    f("drive", "amplitude", p.drive.amplitude);
-    const char* fk = p.drive.frequency_key == FrequencyKey::omega      ? "omega"
-                     : p.drive.frequency_key == FrequencyKey::strength ? "strength"
-                                                                       : "gamma";
-    f("drive", fk, p.drive.frequency_value);
+  Params& q = const_cast<Params&>(p);  // a field accessor takes Params&; the values are only read here
+  for (const KeySpec& k : config_schema()) {
+    std::optional<ConfigValue> v;
+    if (k.field) {
+      const FieldRef r = k.field(q);
+      if (double* const* x = std::get_if<double*>(&r)) v = **x;
+      else if (bool* const* b = std::get_if<bool*>(&r)) v = **b;
+    } else {
+      v = special_value(p, k.key);
+    }
+    if (!v) continue;
+    const auto dot = k.key.find('.');
+    f(k.key.substr(0, dot), k.key.substr(dot + 1), *v);
   }
-  for (auto [sec, c] : {std::pair{"collision", &p.collision}, std::pair{"wall_collision", &p.wall_collision}}) {
-    f(sec, "normal_restitution", c->e_n);
-    f(sec, "tangential_restitution", c->beta0);
-    f(sec, "friction", c->mu);
-    f(sec, "tc", c->t_c);
-    f(sec, "tc_tangential", str(c->tc_tangential));
-  }
-  f("gravity", "g", p.gravity.g);
-  f("init", "kind", str(p.init.kind));
-  f("init", "spacing", p.init.spacing);
-  f("init", "perturbation", p.init.perturbation);
-  f("init", "temperature", p.init.temperature);
-  f("init", "rotational_temperature", p.init.rotational_temperature);
-  if (p.init.z0) f("init", "z0", *p.init.z0);
-  f("init", "seed", static_cast<std::int64_t>(p.init.seed));
-  if (p.init.kind == InitKind::continue_run) f("init", "continue_from", ConfigValue{p.init.continue_from});
-  f("run", periods ? "periods" : "duration", p.run.duration);
-  f("run", periods ? "transient_periods" : "transient", p.run.transient);
-  f("run", "sample_interval", p.run.sample_interval);
-  f("run", "checkpoint_interval", p.run.checkpoint_interval);
-  f("output", "profile_bin", p.output.profile_bin);
-  f("output", "snapshot_interval", p.output.snapshot_interval);
-  f("output", "fields", p.output.fields);
-  f("output", "field_bin", p.output.field_bin);
-  f("output", "field_window", p.output.field_window);
-  f("output", "g_free", p.output.g_free);
-  f("output", "phase", p.output.phase);
-  f("output", "heat_flux", p.output.heat_flux);
-  f("output", "phase_window", p.output.phase_window);
-  f("engine", "resting_guard", p.engine.resting_guard);
-  f("engine", "cell_size", p.engine.cell_size);
-  f("engine", "neighbours", str(p.engine.neighbours));
-  f("engine", "neighbour_shell", p.engine.neighbour_shell);
-  f("engine", "check_invariants", p.engine.check_invariants);
-  f("engine", "riding", p.engine.riding);
-  f("engine", "ride_speed", p.engine.ride_speed);
-  f("engine", "ride_gap", p.engine.ride_gap);
 }
 
 namespace {

@@ -520,3 +520,69 @@ TEST(ConfigByKey, SetValidatesAsSetDoesAndGetReadsBack) {
   EXPECT_EQ(std::get<std::string>(get_key(c, "init.continue_from")), path);
   EXPECT_EQ(c.init.continue_from, path);
 }
+
+TEST(ConfigSchema, APlainKeyIsItsRowAndItsField) {
+  // A key bound to its member (LFO_FIELD) needs nothing else: the parser sets exactly that
+  // member, the writer and get_key read it back. For each plain key, a value inside its range
+  // other than its default is set by key and found in the member the row names, in get_key and
+  // in the resolved TOML, and no other key's value moves.
+  const Params base = parse(kMinimal);
+  std::size_t plain = 0, set = 0;
+  for (const KeySpec& k : config_schema()) {
+    if (!k.field) continue;
+    ++plain;
+    const ConfigValue before = get_key(base, k.key);
+    ConfigValue want;
+    if (std::holds_alternative<bool>(before)) {
+      want = !std::get<bool>(before);
+    } else {
+      const double v = std::get<double>(before);
+      // A value in range: halfway to a finite upper bound, else 1.5x (or + 1 from 0).
+      want = std::isfinite(k.hi) ? (v + k.hi) / 2 : (v == 0 ? 1.0 : 1.5 * v);
+    }
+    Params p;
+    try {
+      p = with_key(base, k.key, want);
+    } catch (const ConfigError& e) {  // a cross-key limit (resolve()) may refuse the value: then it names the key
+      EXPECT_NE(std::string(e.what()).find(k.key), std::string::npos) << e.what();
+      continue;
+    }
+    const FieldRef f = k.field(p);
+    if (const double* const* x = std::get_if<double*>(&f)) {
+      EXPECT_EQ(**x, std::get<double>(want)) << k.key;
+    }
+    if (const bool* const* b = std::get_if<bool*>(&f)) {
+      EXPECT_EQ(**b, std::get<bool>(want)) << k.key;
+    }
+    ++set;
+    EXPECT_EQ(get_key(p, k.key), want) << k.key;
+    for (const KeySpec& o : config_schema())
+      if (o.key != k.key && o.key.rfind("run.", 0) != 0 && o.key != "output.phase_window") {  // derived from the run's keys
+        std::optional<ConfigValue> a, b;
+        try { a = get_key(base, o.key), b = get_key(p, o.key); } catch (const ConfigError&) { continue; }
+        EXPECT_EQ(a, b) << "setting " << k.key << " moved " << o.key;
+      }
+  }
+  EXPECT_GE(plain, 20u);
+  EXPECT_GE(set, plain - 3) << "most plain keys must take a value by key (a few meet a cross-key limit)";
+}
+
+TEST(ConfigSchema, TheResolvedConfigWritesKeysInTheSchemasOrder) {
+  // config.toml's bytes (and so the ensemble key) follow the schema's order, which is docs/config.md's.
+  const std::string toml = to_toml(parse(kMinimal, {"output.snapshot_interval=5"}));
+  std::size_t at = 0, last = 0;
+  std::string section;
+  for (const KeySpec& k : config_schema()) {
+    const std::string sec(k.key.substr(0, k.key.find('.'))), name(k.key.substr(k.key.find('.') + 1));
+    const std::size_t s = toml.find("[" + sec + "]\n");
+    ASSERT_NE(s, std::string::npos) << sec;
+    const std::size_t next = toml.find("\n[", s + 1);
+    const std::size_t pos = toml.find("\n" + name + " = ", s);
+    if (pos == std::string::npos || pos > next) continue;  // not written in this mode
+    if (sec == section) {
+      EXPECT_GT(pos, last) << k.key << " is written before the key above it in the schema";
+    }
+    section = sec, last = pos, at = pos;
+  }
+  EXPECT_GT(at, 0u);
+}

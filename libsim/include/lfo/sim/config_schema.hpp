@@ -11,11 +11,18 @@
 #include <limits>
 #include <span>
 #include <string_view>
+#include <variant>
+
+#include "lfo/sim/params.hpp"
 
 namespace lfo::sim {
 
 enum class KeyType : std::uint8_t { number, integer, boolean, text, choice, numbers };
 std::string_view to_string(KeyType t);
+
+/// A plain key's member in Params (config_schema.cpp's LFO_FIELD): a number or a bool.
+using FieldRef = std::variant<std::monostate, double*, bool*>;
+using FieldOf = FieldRef (*)(Params&);
 
 struct KeySpec {
   std::string_view key;      ///< "section.key"
@@ -31,6 +38,9 @@ struct KeySpec {
   double hi = std::numeric_limits<double>::infinity();
   bool lo_open = false, hi_open = true;  ///< open ends; hi_open with hi = inf: finite
   double fallback = std::numeric_limits<double>::quiet_NaN();  ///< the plain default (NaN: none, or derived)
+  /// A plain key's member: the parser reads it with the row's range and default, the writer and
+  /// get_key read it back; nullptr for a key read and written by hand (config.cpp).
+  FieldOf field = nullptr;
 };
 
 /// Every key, in documentation order.
