@@ -56,6 +56,9 @@ if(LFO_BUILD_TOOLS)
   add_test(NAME cli.sweep_shard COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep_shard.sh $<TARGET_FILE:lfo-sim>
            ${CMAKE_CURRENT_BINARY_DIR}/sweep_shard_work)
   set_tests_properties(cli.sweep_shard PROPERTIES TIMEOUT 120)
+  add_test(NAME cli.sweep_dynamic COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep_dynamic.sh $<TARGET_FILE:lfo-sim>
+           ${CMAKE_CURRENT_BINARY_DIR}/sweep_dynamic_work)
+  set_tests_properties(cli.sweep_dynamic PROPERTIES TIMEOUT 240)
   add_test(NAME cli.walk COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/walk.sh $<TARGET_FILE:lfo-sim> ${CMAKE_CURRENT_BINARY_DIR}/walk_work)
   set_tests_properties(cli.walk PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
   add_test(NAME cli.phase COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/phase.sh $<TARGET_FILE:lfo-sim> $<TARGET_FILE:lfo-model>

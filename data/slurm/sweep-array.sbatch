@@ -1,17 +1,42 @@
 #!/bin/bash
-# A sweep as a SLURM job array (docs/sweeps.md): each array task runs its share of the runs
-# (lfo-sim sweep --shard auto reads SLURM_ARRAY_TASK_ID, _COUNT and _MIN), all into one folder.
-#   sbatch --export=SPEC=data/studies/column-study.toml,OUT=runs/column-study data/slurm/sweep-array.sbatch
-# Resubmitting the same array finishes what a time limit cut: finished runs are skipped, the
-# others resume from their last checkpoint (run.checkpoint_interval, 100 T by default).
+# A sweep as a SLURM job array (docs/sweeps.md, "On a SLURM cluster"): every task claims the next
+# unfinished, unlocked run of the sweep until none is left (lfo-sim sweep --shard dynamic), all
+# into one folder, so any number of tasks share the work and re-submitted or extra tasks take
+# what is left. Sizes fit any node: one CPU per task (raise --cpus-per-task and --jobs together).
+#
+#   sbatch --array=0-3 --export=ALL,SPEC=data/studies/column-study.toml,OUT=runs/column-study data/slurm/sweep-array.sbatch
+#
+# --export=ALL keeps PATH (lfo-sim must be on it, or set LFO_SIM=/path/to/lfo-sim). The task's
+# log names every run it started, resumed, skipped and finished. 120 s before the time limit
+# SLURM sends SIGTERM (--signal below): every running run writes a checkpoint and lfo-sim exits
+# with 75, "interrupted"; the task then asks SLURM to requeue it (where the cluster allows it:
+# LFO_REQUEUE=0 turns that off) or says to re-submit the same array. A crash exits 1, bad input 2.
 #SBATCH --job-name=lfo-sweep
-#SBATCH --array=0-15
-#SBATCH --cpus-per-task=4
+#SBATCH --array=0-3
+#SBATCH --cpus-per-task=1
 #SBATCH --time=12:00:00
 #SBATCH --signal=B:TERM@120
+#SBATCH --requeue
+#SBATCH --open-mode=append
 #SBATCH --output=lfo-sweep-%A_%a.log
-set -euo pipefail
-: "${SPEC:?set SPEC=the sweep spec}" "${OUT:?set OUT=the sweep folder}"
-# SIGTERM (120 s before the limit, --signal above) makes every running run checkpoint and exit;
-# exec hands it to lfo-sim directly.
-exec lfo-sim sweep "$SPEC" --out "$OUT" --jobs "${SLURM_CPUS_PER_TASK:-1}" --shard auto --quiet
+set -uo pipefail
+: "${SPEC:?set SPEC=the sweep spec (sbatch --export=ALL,SPEC=...,OUT=...)}" "${OUT:?set OUT=the sweep folder}"
+SIM=${LFO_SIM:-lfo-sim}
+command -v "$SIM" >/dev/null || { echo "lfo-sweep: $SIM is not on PATH (submit with --export=ALL, or set LFO_SIM)"; exit 2; }
+echo "lfo-sweep: task ${SLURM_ARRAY_TASK_ID:-?} of job ${SLURM_ARRAY_JOB_ID:-${SLURM_JOB_ID:-?}} on $(hostname), $(date -u +%FT%TZ)"
+# lfo-sim runs in the background so that this shell can hand it SIGTERM at once.
+"$SIM" sweep "$SPEC" --out "$OUT" --jobs "${SLURM_CPUS_PER_TASK:-1}" --shard dynamic &
+pid=$!
+trap 'kill -TERM "$pid" 2>/dev/null' TERM INT
+wait "$pid"; rc=$?
+while kill -0 "$pid" 2>/dev/null; do wait "$pid"; rc=$?; done  # a trapped signal ends the first wait early
+echo "lfo-sweep: lfo-sim exited $rc, $(date -u +%FT%TZ)"
+if [ "$rc" -eq 75 ]; then
+  task="${SLURM_ARRAY_JOB_ID:-${SLURM_JOB_ID:-}}${SLURM_ARRAY_TASK_ID:+_$SLURM_ARRAY_TASK_ID}"
+  if [ "${LFO_REQUEUE:-1}" = 1 ] && [ -n "$task" ] && scontrol requeue "$task" 2>/dev/null; then
+    echo "lfo-sweep: resumable: interrupted with checkpoints; requeued $task"
+  else
+    echo "lfo-sweep: resumable: interrupted with checkpoints; re-submit the same array to continue"
+  fi
+fi
+exit "$rc"

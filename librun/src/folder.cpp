@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <optional>
 #include <sstream>
 
 namespace lfo::run {
@@ -84,19 +85,45 @@ std::vector<std::int64_t> parse_seeds(const std::string& spec, std::string_view 
   return out;
 }
 
+LockHolder parse_holder(const std::string& text) {
+  LockHolder h;
+  std::istringstream in(text);
+  in >> h.pid >> h.host;
+  return h;
+}
+
+std::optional<LockHolder> lock_holder(const fs::path& dir) {
+  const fs::path path = dir / ".lfo-lock";
+  if (!fs::exists(path)) return std::nullopt;
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return std::nullopt;
+  // A shared lock is refused while a writer holds its exclusive one (and taken for an instant otherwise).
+  const bool held = ::flock(fd, LOCK_SH | LOCK_NB) != 0;
+  std::optional<LockHolder> out;
+  if (held) {
+    char buf[320] = {0};
+    const ssize_t n = ::pread(fd, buf, sizeof buf - 1, 0);
+    out = parse_holder(n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string());
+  }
+  ::close(fd);
+  return out;
+}
+
 FolderLock::FolderLock(const fs::path& dir) {
   const fs::path path = dir / ".lfo-lock";
   fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd_ < 0) throw std::runtime_error(path.string() + ": cannot open the folder's lock file");
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-    char buf[32] = {0};
+    char buf[320] = {0};
     const ssize_t n = ::pread(fd_, buf, sizeof buf - 1, 0);
     ::close(fd_);
-    const std::string pid = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string("unknown");
-    throw BadInput("'" + dir.string() + "' is being written by a live lfo-sim (PID " + pid +
-                   "): wait for it to finish or stop it (SIGTERM checkpoints it)");
+    const LockHolder h = parse_holder(n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string());
+    throw BadInput("'" + dir.string() + "' is being written by a live lfo-sim (PID " + (h.pid.empty() ? "unknown" : h.pid) +
+                   (h.host.empty() ? "" : " on " + h.host) + "): wait for it to finish or stop it (SIGTERM checkpoints it)");
   }
-  const std::string me = std::to_string(::getpid());
+  char host[256] = {0};
+  if (::gethostname(host, sizeof host - 1) != 0) host[0] = 0;
+  const std::string me = std::to_string(::getpid()) + " " + host;
   if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, me.data(), me.size(), 0) != static_cast<ssize_t>(me.size())) {
     // The lock holds without the PID; only the refusal's message loses it.
   }
@@ -106,7 +133,7 @@ FolderLock::~FolderLock() { ::close(fd_); }
 
 void clear_run_folder(const fs::path& dir) {
   for (const char* f : {"config.toml", "run.h5", "summary.json", "profile_lab.csv", "profile_floor.csv", "profile_centred.csv",
-                        "checkpoint.bin", "final_state.bin", "spectrum.csv", "spectrum_welch.csv"})
+                        "checkpoint.bin", "final_state.bin", "spectrum.csv", "spectrum_welch.csv", ".lfo-failed"})
     fs::remove(dir / f);
   // Temporary files of an earlier writer that died mid-write (".NAME.PID.tmp", lfo/base/files.hpp).
   for (const auto& e : fs::directory_iterator(dir)) {

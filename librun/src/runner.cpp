@@ -30,7 +30,16 @@ std::string fmt(double x) {
   return buf;
 }
 
-void finish(Job& job, Outcome o) { job.outcome = static_cast<int>(o); }
+/// The outcome; a failure also leaves DIR/.lfo-failed with its line (sweep --status reports it).
+void finish(Job& job, Outcome o, bool ran = true) {
+  if (ran && (o == Outcome::failed || o == Outcome::bad_input)) {
+    try {
+      lfo::sim::io::write_file_atomic(job.dir / ".lfo-failed", job.error + "\n");
+    } catch (const std::exception&) {  // a full disk: the outcome still says it
+    }
+  }
+  job.outcome = static_cast<int>(o);
+}
 
 }  // namespace
 
@@ -49,6 +58,7 @@ nlohmann::json phase_annotation(const fs::path& run_h5) {
 
 void run_job(Job& job, const std::atomic<bool>& stop) {
   try {
+    fs::remove(job.dir / ".lfo-failed");  // an earlier attempt's
     const Params& p = job.params;
     const auto start = std::chrono::steady_clock::now();
     auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
@@ -82,7 +92,7 @@ void run_job(Job& job, const std::atomic<bool>& stop) {
         job.error = "interrupted at t = " + fmt(sim.time()) + " t_g; checkpoint written, continue with: lfo-sim resume " +
                     job.dir.string();
         job.interrupted = true;
-        return finish(job, Outcome::failed);
+        return finish(job, Outcome::interrupted);
       }
     }
     try {
@@ -131,18 +141,23 @@ void run_jobs(Jobs& jobs, int threads, std::atomic<bool>& stop, const ProgressFn
   for (int k = 0; k < n; ++k)
     pool.emplace_back([&] {
       for (std::size_t c; (c = next++) < chains.size();) {
-        bool failed = false;
+        Outcome previous = Outcome::finished;  // of the chain's step before
         for (std::size_t i : chains[c]) {
           Job& j = *jobs[i];
-          if (stop.load() || failed) {  // interrupted (its folder resumes later), or its walk's previous step failed
-            j.error = failed ? "not started: the walk's previous step did not finish; the same sweep command continues it"
-                             : "not started (interrupted); lfo-sim resume or the same sweep command starts it";
+          // Interrupted (its folder resumes later), or its walk's previous step did not finish:
+          // failed if that step failed, interrupted if it was interrupted.
+          if (stop.load() || previous != Outcome::finished) {
+            const bool failed = previous == Outcome::failed || previous == Outcome::bad_input;
+            j.error = previous != Outcome::finished
+                          ? "not started: the walk's previous step did not finish; the same sweep command continues it"
+                          : "not started (interrupted); lfo-sim resume or the same sweep command starts it";
             j.interrupted = !failed;
-            finish(j, Outcome::failed);
+            finish(j, failed ? Outcome::failed : Outcome::interrupted, false);
+            previous = j.result();
             continue;
           }
           run_job(j, stop);
-          failed = j.result() != Outcome::finished;
+          previous = j.result();
         }
       }
     });
@@ -168,9 +183,11 @@ void run_jobs(Jobs& jobs, int threads, std::atomic<bool>& stop, const ProgressFn
 }
 
 int exit_status(const Jobs& jobs) {
-  int status = 0;
-  for (const auto& j : jobs) status = std::max(status, j->outcome.load());
-  return status;
+  auto rank = [](Outcome o) { return o == Outcome::bad_input ? 3 : o == Outcome::failed ? 2 : o == Outcome::interrupted ? 1 : 0; };
+  Outcome worst = Outcome::finished;
+  for (const auto& j : jobs)
+    if (rank(j->result()) > rank(worst)) worst = j->result();
+  return static_cast<int>(worst);
 }
 
 Params load_params(const std::string& config, const std::vector<std::string>& sets) {
@@ -222,9 +239,11 @@ Jobs plan_run(const fs::path& root, const std::vector<Params>& members, const st
   return jobs;
 }
 
-std::unique_ptr<Job> resume_job(const fs::path& d) {
+std::unique_ptr<Job> resume_job(const fs::path& d) { return resume_job(d, std::make_unique<FolderLock>(d)); }
+
+std::unique_ptr<Job> resume_job(const fs::path& d, std::unique_ptr<FolderLock> lock) {
   auto job = std::make_unique<Job>();
-  job->lock = std::make_unique<FolderLock>(d);
+  job->lock = std::move(lock);
   job->params = lfo::sim::load_config(d / "config.toml");
   lfo::sim::check_time_resolution(job->params);
   job->dir = d;
@@ -239,12 +258,25 @@ std::unique_ptr<Job> resume_job(const fs::path& d) {
 
 std::unique_ptr<Job> fresh_job(const fs::path& d, const Params& p) {
   fs::create_directories(d);
+  return fresh_job(d, p, std::make_unique<FolderLock>(d));
+}
+
+std::unique_ptr<Job> fresh_job(const fs::path& d, const Params& p, std::unique_ptr<FolderLock> lock) {
   auto job = std::make_unique<Job>();
-  job->lock = std::make_unique<FolderLock>(d);
+  job->lock = std::move(lock);
   clear_run_folder(d);
   job->params = p, job->dir = d, job->config_toml = lfo::sim::to_toml(p);
   lfo::sim::io::write_file_atomic(d / "config.toml", job->config_toml);
   return job;
+}
+
+std::unique_ptr<FolderLock> try_lock(const fs::path& d) {
+  fs::create_directories(d);
+  try {
+    return std::make_unique<FolderLock>(d);
+  } catch (const BadInput&) {
+    return nullptr;  // held by a live process
+  }
 }
 
 Jobs plan_resume(const fs::path& d, std::size_t* finished_before, std::size_t* member_count) {

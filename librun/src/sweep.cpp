@@ -4,7 +4,11 @@
 #include <chrono>
 #include <cstdlib>
 #include <fstream>
+#include <mutex>
 #include <sstream>
+#include <sys/stat.h>
+#include <ctime>
+#include <thread>
 
 #include "lfo/sim/config.hpp"
 #include "lfo/sim/io/files.hpp"
@@ -34,11 +38,16 @@ Shard parse_shard(const std::string& text) {
     const char* id = std::getenv("SLURM_ARRAY_TASK_ID");
     const char* count = std::getenv("SLURM_ARRAY_TASK_COUNT");
     const char* min = std::getenv("SLURM_ARRAY_TASK_MIN");
+    const char* step = std::getenv("SLURM_ARRAY_TASK_STEP");
     if (!id || !count)
       throw BadInput("--shard auto: SLURM_ARRAY_TASK_ID and SLURM_ARRAY_TASK_COUNT are not set (not a SLURM array task? give --shard I/N)");
     const std::size_t first = min ? number(min, "SLURM_ARRAY_TASK_MIN") : 0, task = number(id, "SLURM_ARRAY_TASK_ID");
     if (task < first) throw BadInput("--shard auto: SLURM_ARRAY_TASK_ID is below SLURM_ARRAY_TASK_MIN");
-    s.index = task - first, s.count = number(count, "SLURM_ARRAY_TASK_COUNT");
+    // A stepped array (--array=0-6:2) numbers its tasks 0, 2, 4, 6: the shard is the task's place.
+    const std::size_t stride = step ? number(step, "SLURM_ARRAY_TASK_STEP") : 1;
+    if (stride < 1) throw BadInput("--shard auto: SLURM_ARRAY_TASK_STEP must be ≥ 1");
+    if ((task - first) % stride != 0) throw BadInput("--shard auto: SLURM_ARRAY_TASK_ID is not on the array's step");
+    s.index = (task - first) / stride, s.count = number(count, "SLURM_ARRAY_TASK_COUNT");
   } else {
     const auto slash = text.find('/');
     if (slash == std::string::npos) throw BadInput("--shard '" + text.substr(0, 40) + "': allowed I/N with 0 ≤ I < N, or auto");
@@ -154,6 +163,155 @@ SweepPlan plan_sweep(const SweepSpec& spec, const std::vector<SweepRun>& runs, c
   return plan;
 }
 
+std::string_view to_string(RunEvent::Kind k) {
+  switch (k) {
+    case RunEvent::Kind::started: return "started";
+    case RunEvent::Kind::resumed: return "resumed";
+    case RunEvent::Kind::skipped_finished: return "skipped (finished before)";
+    case RunEvent::Kind::skipped_locked: return "skipped (another process runs it)";
+    case RunEvent::Kind::finished: return "finished";
+    case RunEvent::Kind::interrupted: return "interrupted";
+    case RunEvent::Kind::failed: return "failed";
+    case RunEvent::Kind::bad_input: return "refused";
+  }
+  return "?";
+}
+
+namespace {
+std::string read_text(const fs::path& f) {
+  std::ifstream in(f, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+}  // namespace
+
+DynamicSweep run_sweep_dynamic(const SweepSpec& spec, const std::vector<SweepRun>& runs, const fs::path& root, int threads, bool force,
+                               std::atomic<bool>& stop, const RunEventFn& on_event, const ProgressFn& progress) {
+  check_sweep_folder(spec, root, force);
+  // A run of another config is refused before anything runs (as plan_sweep does).
+  if (!force)
+    for (const SweepRun& r : runs)
+      if (fs::exists(root / r.dir / "config.toml") && read_text(root / r.dir / "config.toml") != lfo::sim::to_toml(r.params))
+        throw BadInput("'" + (root / r.dir).string() + "' holds a run of another config (the base config changed?): --force redoes it");
+  fs::create_directories(root);
+  // The chains in seed-major order of their first run.
+  std::vector<std::vector<const SweepRun*>> chains;
+  std::map<std::size_t, std::size_t> chain_index;
+  for (const SweepRun& r : runs) {
+    const auto [it, added] = chain_index.try_emplace(r.chain, chains.size());
+    if (added) chains.emplace_back();
+    chains[it->second].push_back(&r);
+  }
+  DynamicSweep out;
+  out.runs = runs.size();
+  std::mutex mu;  // guards out, the events and `current`
+  std::vector<Job*> current(static_cast<std::size_t>(std::max(1, threads)), nullptr);
+  std::atomic<std::uint64_t> events_done{0};
+  std::atomic<std::size_t> processed{0};
+  int worst_rank = 0;
+  auto note = [&](RunEvent::Kind k, const SweepRun& r, std::string detail = {}) {
+    std::lock_guard<std::mutex> g(mu);
+    if (on_event) on_event({k, r.dir, std::move(detail)});
+  };
+  auto rank_of = [](Outcome o) { return o == Outcome::bad_input ? 3 : o == Outcome::failed ? 2 : o == Outcome::interrupted ? 1 : 0; };
+  std::atomic<std::size_t> next{0};
+  std::atomic<int> active{0};
+  auto worker = [&](std::size_t slot) {
+    struct Leave {
+      std::atomic<int>& n;
+      ~Leave() { --n; }
+    } leave{active};
+    for (std::size_t c; !stop.load() && (c = next++) < chains.size();) {
+      std::unique_ptr<FolderLock> held;  // the previous step's lock, let go once this step's is taken
+      bool dirty = false;                // an earlier step ran again: every later one starts afresh
+      for (const SweepRun* r : chains[c]) {
+        if (stop.load()) break;  // the rest stays as it is: a later claim (or this sweep again) takes it
+        const fs::path d = root / r->dir;
+        std::unique_ptr<FolderLock> lock = try_lock(d);
+        if (!lock) {  // another process owns this run, and the rest of its chain
+          note(RunEvent::Kind::skipped_locked, *r);
+          std::lock_guard<std::mutex> g(mu);
+          ++out.skipped_locked;
+          break;
+        }
+        held = nullptr;
+        const bool same = fs::exists(d / "config.toml") && read_text(d / "config.toml") == lfo::sim::to_toml(r->params);
+        if (!dirty && same && finished_run(d)) {
+          held = std::move(lock);
+          note(RunEvent::Kind::skipped_finished, *r);
+          std::lock_guard<std::mutex> g(mu);
+          ++out.skipped_finished;
+          ++processed;
+          continue;
+        }
+        std::unique_ptr<Job> job;
+        try {
+          job = !dirty && same ? resume_job(d, std::move(lock)) : fresh_job(d, r->params, std::move(lock));
+        } catch (const std::exception& e) {
+          note(RunEvent::Kind::bad_input, *r, e.what());
+          std::lock_guard<std::mutex> g(mu);
+          worst_rank = std::max(worst_rank, 3);
+          break;
+        }
+        note(job->resume ? RunEvent::Kind::resumed : RunEvent::Kind::started, *r);
+        {
+          std::lock_guard<std::mutex> g(mu);
+          current[slot] = job.get();
+        }
+        run_job(*job, stop);
+        {
+          std::lock_guard<std::mutex> g(mu);
+          current[slot] = nullptr;
+          ++out.ran;
+          out.finished += job->result() == Outcome::finished;
+          worst_rank = std::max(worst_rank, rank_of(job->result()));
+        }
+        events_done += job->events.load();
+        ++processed;
+        const Outcome o = job->result();
+        std::string detail = job->error;
+        if (o == Outcome::finished)
+          detail = std::to_string(job->summary.value("events", std::uint64_t{0})) + " events, " +
+                   std::to_string(job->summary.value("wall_seconds", 0.0)) + " s";
+        note(o == Outcome::finished      ? RunEvent::Kind::finished
+             : o == Outcome::interrupted ? RunEvent::Kind::interrupted
+             : o == Outcome::bad_input   ? RunEvent::Kind::bad_input
+                                         : RunEvent::Kind::failed,
+             *r, detail);
+        held = std::move(job->lock);
+        if (o != Outcome::finished) break;  // a walk's later steps wait for this one
+        dirty = r->point->walk_step >= 0;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  const int n = std::clamp(threads, 1, static_cast<int>(std::max<std::size_t>(chains.size(), 1)));
+  active = n;
+  for (int k = 0; k < n; ++k) pool.emplace_back(worker, static_cast<std::size_t>(k));
+  const auto start = std::chrono::steady_clock::now();
+  while (active.load() > 0) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    if (!progress) continue;
+    Progress p;
+    p.runs = runs.size(), p.done = processed.load();
+    double partial = 0, events = static_cast<double>(events_done.load());
+    {
+      std::lock_guard<std::mutex> g(mu);
+      for (Job* j : current)
+        if (j) partial += j->fraction, events += static_cast<double>(j->events.load());
+    }
+    p.fraction = std::min(1.0, (static_cast<double>(p.done) + partial) / static_cast<double>(std::max<std::size_t>(runs.size(), 1)));
+    p.events = events;
+    p.elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    progress(p);
+  }
+  for (auto& t : pool) t.join();
+  if (stop.load() && worst_rank < 1) worst_rank = 1;  // stopped with work left: resumable
+  out.status = worst_rank == 3 ? 2 : worst_rank == 2 ? 1 : worst_rank == 1 ? 75 : 0;
+  return out;
+}
+
 void write_manifest(const fs::path& root, const SweepSpec& spec) {
   nlohmann::json m;
   m["format"] = "lfo sweep 1";
@@ -259,6 +417,67 @@ std::vector<std::string> expand_run_folders(const std::vector<std::string>& dirs
   }
   if (out.empty()) throw BadInput("no finished run to fit");
   return out;
+}
+
+namespace {
+/// A file's modification time as "YYYY-MM-DDTHH:MM:SSZ" (empty: no such file).
+std::string mtime_utc(const fs::path& f) {
+  struct stat st {};
+  if (::stat(f.c_str(), &st) != 0) return "";
+  std::tm tm{};
+  gmtime_r(&st.st_mtime, &tm);
+  char b[32];
+  std::strftime(b, sizeof b, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return b;
+}
+}  // namespace
+
+SweepStatus sweep_status(const fs::path& root) {
+  const fs::path manifest = root / "sweep.json";
+  if (!fs::exists(manifest)) throw BadInput("'" + root.string() + "' holds no sweep (no sweep.json): give the folder of lfo-sim sweep --out");
+  std::ifstream in(manifest);
+  const nlohmann::json m = nlohmann::json::parse(in, nullptr, false);
+  SweepStatus st;
+  if (m.is_object()) st.spec = m.value("spec", ""), st.spec_hash = m.value("spec_hash", "");
+  for (const char* k : {"finished", "running", "interrupted", "failed", "pending"}) st.counts[k] = 0;
+  for (const ManifestRun& r : read_manifest(root)) {
+    RunStatus s;
+    s.point = r.point, s.seed = r.seed, s.dir = fs::relative(r.dir, root);
+    const fs::path& d = r.dir;
+    if (const auto h = lock_holder(d)) {
+      s.state = "running", s.pid = h->pid, s.host = h->host, s.since = mtime_utc(d / ".lfo-lock");
+    } else if (finished_run(d)) {
+      s.state = "finished", s.since = mtime_utc(d / "summary.json");
+      std::ifstream sj(d / "summary.json");
+      const nlohmann::json j = nlohmann::json::parse(sj, nullptr, false);
+      if (j.is_object() && j.contains("wall_seconds") && j["wall_seconds"].is_number()) s.wall_seconds = j["wall_seconds"].get<double>();
+    } else if (fs::exists(d / ".lfo-failed")) {
+      s.state = "failed", s.since = mtime_utc(d / ".lfo-failed");
+      s.error = read_text(d / ".lfo-failed");
+      while (!s.error.empty() && s.error.back() == '\n') s.error.pop_back();
+    } else if (fs::exists(d / "checkpoint.bin")) {
+      s.state = "interrupted", s.since = mtime_utc(d / "checkpoint.bin");
+    } else {
+      s.state = "pending", s.since = mtime_utc(d / "config.toml");
+    }
+    ++st.counts[s.state];
+    st.runs.push_back(std::move(s));
+  }
+  return st;
+}
+
+nlohmann::json to_json(const SweepStatus& s) {
+  nlohmann::json j;
+  j["spec"] = s.spec, j["spec_hash"] = s.spec_hash, j["runs_total"] = s.runs.size(), j["counts"] = s.counts;
+  j["runs"] = nlohmann::json::array();
+  for (const RunStatus& r : s.runs) {
+    nlohmann::json x{{"point", r.point}, {"seed", r.seed}, {"dir", r.dir.string()}, {"state", r.state}, {"since", r.since.empty() ? nlohmann::json() : nlohmann::json(r.since)}};
+    if (r.state == "running") x["pid"] = r.pid, x["host"] = r.host;
+    if (r.state == "finished") x["wall_seconds"] = r.wall_seconds;
+    if (r.state == "failed") x["error"] = r.error;
+    j["runs"].push_back(x);
+  }
+  return j;
 }
 
 double calibrate_seconds_per_run(const Params& given, const std::atomic<bool>& stop) {

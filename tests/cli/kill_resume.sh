@@ -21,7 +21,7 @@ for delay in 0.3 1.2; do
   cmp <(grep -vE 'wall_seconds|per_second' "$WORK/whole/summary.json") <(grep -vE 'wall_seconds|per_second' "$WORK/killed/summary.json")
   [ ! -f "$WORK/killed/checkpoint.bin" ] || { echo "checkpoint left behind"; exit 1; }
 done
-# SIGTERM: the run writes a checkpoint, says how to resume and exits with 1; resuming completes it.
+# SIGTERM: the run writes a checkpoint, says how to resume and exits with 75 (interrupted, resumable); resuming completes it.
 "$SIM" "${args[@]}" --out "$WORK/term" &
 pid=$!
 sleep 0.6
@@ -29,7 +29,7 @@ kill -TERM "$pid"
 set +e
 wait "$pid"; rc=$?
 set -e
-[ "$rc" -eq 1 ] || { echo "SIGTERM: exit $rc, expected 1"; exit 1; }
+[ "$rc" -eq 75 ] || { echo "SIGTERM: exit $rc, expected 75 (interrupted, resumable)"; exit 1; }
 [ -f "$WORK/term/checkpoint.bin" ] || { echo "SIGTERM left no checkpoint"; exit 1; }
 "$SIM" resume "$WORK/term" --quiet
 cmp "$WORK/whole/run.h5" "$WORK/term/run.h5"

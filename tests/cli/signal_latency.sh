@@ -16,7 +16,7 @@ set +e
 wait "$pid"; rc=$?
 set -e
 t1=$(date +%s.%N)
-[ "$rc" -eq 1 ] || { echo "SIGTERM: exit $rc, expected 1"; exit 1; }
+[ "$rc" -eq 75 ] || { echo "SIGTERM: exit $rc, expected 75 (interrupted, resumable)"; exit 1; }
 [ -f "$WORK/long/checkpoint.bin" ] || { echo "SIGTERM left no checkpoint"; exit 1; }
 # The stop flag is read every 4096 events (milliseconds), the checkpoint of 300 particles takes
 # milliseconds more; 1 s is the promise, with room for a loaded CI machine.

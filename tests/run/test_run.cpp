@@ -182,7 +182,7 @@ TEST(Folder, StatusThroughARunsLife) {
     EXPECT_EQ(folder_status(d), FolderStatus::configured);
     EXPECT_EQ(slurp(d / "config.toml"), lfo::sim::to_toml(short_column()));
     run_job(*jobs[0], stop);  // (run_jobs would not start it: a stop request leaves jobs unstarted)
-    EXPECT_EQ(jobs[0]->result(), Outcome::failed);
+    EXPECT_EQ(jobs[0]->result(), Outcome::interrupted);
     EXPECT_TRUE(jobs[0]->interrupted);
     EXPECT_NE(jobs[0]->error.find("checkpoint written, continue with: lfo-sim resume"), std::string::npos) << jobs[0]->error;
   }
@@ -283,4 +283,34 @@ TEST(Manifest, WrittenAndReadByTheSameCode) {
   EXPECT_NE(notes[0].find(std::to_string(runs.size()) + " runs of the sweep are not finished"), std::string::npos) << notes[0];
   { std::ofstream(root / "sweep.json") << "[]"; }
   EXPECT_THROW(read_manifest(root), BadInput);
+}
+
+TEST(Runner, ExitStatusPutsWhatNeedsAPersonFirst) {
+  // 2 (bad input) before 1 (a failure) before 75 (interrupted, resumable) before 0.
+  auto with = [](std::initializer_list<Outcome> os) {
+    Jobs jobs;
+    for (Outcome o : os) {
+      jobs.push_back(std::make_unique<Job>());
+      jobs.back()->outcome = static_cast<int>(o);
+    }
+    return exit_status(jobs);
+  };
+  EXPECT_EQ(with({Outcome::finished, Outcome::finished}), 0);
+  EXPECT_EQ(with({Outcome::finished, Outcome::interrupted}), 75);
+  EXPECT_EQ(with({Outcome::interrupted, Outcome::failed}), 1);
+  EXPECT_EQ(with({Outcome::failed, Outcome::bad_input, Outcome::interrupted}), 2);
+}
+
+TEST(Runner, AStopLeavesTheRestOfAWalkInterruptedNotFailed) {
+  const fs::path root = scratch("stopped-chain");
+  Jobs jobs;
+  jobs.push_back(fresh_job(root / "s0", short_column(1)));
+  jobs.push_back(fresh_job(root / "s1", short_column(2)));
+  std::atomic<bool> stop{false};
+  // The stop arrives while the first step runs: it checkpoints; the second never starts.
+  run_jobs(jobs, 1, stop, [&](const Progress&) { stop = true; }, {0, 0}, 0.001);
+  if (jobs[0]->result() == Outcome::finished) GTEST_SKIP() << "the first step finished before the stop";
+  EXPECT_EQ(jobs[0]->result(), Outcome::interrupted);
+  EXPECT_EQ(jobs[1]->result(), Outcome::interrupted) << jobs[1]->error;
+  EXPECT_EQ(exit_status(jobs), 75);
 }

@@ -1,6 +1,6 @@
 // lfo-sim: simulate vibrated granular columns. Thin: parse the command line, call lfo::run (runs,
 // ensembles, resumes, sweeps) and libsim (configs), print, and map outcomes to exit codes.
-// Exit codes: 0 success, 1 runtime failure or interrupted (a checkpoint is written), 2 bad input.
+// Exit codes: 0 success, 1 runtime failure, 2 bad input, 75 interrupted (a checkpoint is written: resumable).
 #include <CLI/CLI.hpp>
 #include <unistd.h>
 
@@ -224,7 +224,7 @@ int cmd_resume(const std::string& dir, int threads, bool quiet, bool json) {
 struct SweepOptions {
   std::string spec, out;
   int jobs = 1;
-  bool force = false, dry_run = false, quiet = false;
+  bool force = false, dry_run = false, quiet = false, status = false, json = false;
   std::string shard;  ///< "I/N" or "auto" (a SLURM array task); empty: every run
 };
 
@@ -260,16 +260,74 @@ int sweep_estimate(const SweepOptions& o, const lfo::run::SweepSpec& spec, const
   return kExitOk;
 }
 
+/// --shard dynamic: claim runs until none is left (lfo::run::run_sweep_dynamic); one line per run
+/// this process started, resumed, skipped or finished (the log of a SLURM array task).
+int sweep_dynamic(const SweepOptions& o, const lfo::run::SweepSpec& spec, const std::vector<lfo::run::SweepRun>& runs) {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  const fs::path root(o.out);
+  lfo::run::check_sweep_folder(spec, root, o.force);
+  fs::create_directories(root);
+  lfo::run::write_manifest(root, spec);
+  const char* host = std::getenv("SLURMD_NODENAME");
+  if (!o.quiet)
+    std::cerr << "lfo-sim: sweep " << o.spec << ": " << runs.size() << " runs, claimed dynamically by " << o.jobs << " job(s) of this process"
+              << (std::getenv("SLURM_ARRAY_TASK_ID") ? std::string(" (SLURM array task ") + std::getenv("SLURM_ARRAY_TASK_ID") + ")" : std::string())
+              << (host ? std::string(" on ") + host : std::string()) << "\n";
+  const lfo::run::RunEventFn log = [&](const lfo::run::RunEvent& e) {
+    if (o.quiet && e.kind != lfo::run::RunEvent::Kind::failed && e.kind != lfo::run::RunEvent::Kind::bad_input) return;
+    std::cerr << "lfo-sim: " << e.dir.string() << ": " << lfo::run::to_string(e.kind) << (e.detail.empty() ? "" : ": " + e.detail) << "\n";
+  };
+  const lfo::run::DynamicSweep r = lfo::run::run_sweep_dynamic(spec, runs, root, o.jobs, o.force, g_stop, log, {});
+  lfo::run::write_manifest(root, spec);
+  if (!o.quiet)
+    std::cerr << "lfo-sim: sweep " << o.spec << ": this process ran " << r.ran << " (" << r.finished << " finished), skipped "
+              << r.skipped_finished << " finished before and " << r.skipped_locked << " another process runs; exit "
+              << r.status << (r.status == 75 ? " (interrupted: the same command continues)" : "") << "\n";
+  if (!o.quiet) std::cout << "lfo-sim: sweep manifest " << (root / "sweep.json").string() << "\n";
+  return r.status;
+}
+
+/// --status: every run's state from the manifest and the folders (no squeue needed).
+int sweep_status(const SweepOptions& o) {
+  const fs::path root(o.out.empty() ? o.spec : o.out);
+  if (root.empty()) throw BadInput("sweep --status: give the sweep's folder (lfo-sim sweep --status DIR)");
+  const lfo::run::SweepStatus st = lfo::run::sweep_status(root);
+  if (o.json) {
+    std::cout << lfo::run::to_json(st).dump(2) << "\n";
+    return kExitOk;
+  }
+  std::cout << root.string() << ": " << st.runs.size() << " runs of " << st.spec << "\n ";
+  for (const auto& [k, n] : st.counts) std::cout << " " << k << " " << n;
+  std::cout << "\n";
+  for (const lfo::run::RunStatus& r : st.runs) {
+    if (r.state == "finished" && !o.quiet) {
+      std::cout << "  " << r.dir.string() << "  finished " << r.since << " (" << fmt(r.wall_seconds) << " s)\n";
+      continue;
+    }
+    if (r.state == "finished") continue;
+    std::cout << "  " << r.dir.string() << "  " << r.state;
+    if (r.state == "running") std::cout << " (PID " << r.pid << (r.host.empty() ? "" : " on " + r.host) << ", since " << r.since << ")";
+    else if (r.state == "failed") std::cout << " " << r.since << ": " << r.error;
+    else if (!r.since.empty()) std::cout << " " << r.since;
+    std::cout << "\n";
+  }
+  return kExitOk;
+}
+
 int cmd_sweep(const SweepOptions& o) {
+  if (o.status) return sweep_status(o);
   if (o.spec.empty()) throw BadInput("sweep: the spec file name is empty");
   if (o.out.empty()) throw BadInput("sweep: --out DIR is required (the sweep's folder)");
-  const lfo::run::Shard shard = lfo::run::parse_shard(o.shard);
+  const bool dynamic = o.shard == "dynamic";
+  const lfo::run::Shard shard = dynamic ? lfo::run::Shard{} : lfo::run::parse_shard(o.shard);
   const lfo::run::SweepSpec spec = lfo::run::read_sweep_spec(o.spec);
   const fs::path root(o.out);
   // Every point of every seed is resolved before anything is written (bad input: exit 2).
   const std::vector<lfo::run::SweepRun> runs = lfo::run::resolve_sweep(spec, root);
   lfo::run::check_sweep_folder(spec, root, o.force);
   if (o.dry_run) return sweep_estimate(o, spec, runs);
+  if (dynamic) return sweep_dynamic(o, spec, runs);
   lfo::run::SweepPlan plan = lfo::run::plan_sweep(spec, runs, root, shard, o.force);
   lfo::run::write_manifest(root, spec);
   if (!o.quiet)
@@ -329,15 +387,19 @@ int main(int argc, char** argv) {
   SweepOptions so;
   so.jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   auto* sweep = app.add_subcommand("sweep", "Run a grid of configs × seeds (docs/sweeps.md); resumable, one manifest sweep.json");
-  sweep->add_option("spec", so.spec, "Sweep spec (TOML: base, seeds, [set], [grid], [zip])")->required();
-  sweep->add_option("--out", so.out, "The sweep's folder: DIR/POINT/seed-NNNN/ and DIR/sweep.json")->required();
+  sweep->add_option("spec", so.spec, "Sweep spec (TOML: base, seeds, [set], [grid], [zip]); with --status: the sweep's folder")->required();
+  sweep->add_option("--out", so.out, "The sweep's folder: DIR/POINT/seed-NNNN/ and DIR/sweep.json (required but with --status)");
+  sweep->add_flag("--status", so.status, "Print every run's state (finished, running: by which PID and host, interrupted, failed, pending) and when; nothing runs");
+  sweep->add_flag("--json", so.json, "With --status: print JSON");
   sweep->add_option("--jobs", so.jobs, "Runs at once (default: the cores)")->check(CLI::Range(1, 1024));
   sweep->add_flag("--force", so.force, "Accept a changed spec: redo the runs whose config changed");
   sweep->add_flag("--dry-run", so.dry_run, "Print the points and a run-time estimate from short calibration runs; run nothing");
-  sweep->add_flag("--quiet", so.quiet, "Print nothing but errors");
+  sweep->add_flag("--quiet", so.quiet, "Print nothing but errors (with --status: leave the finished runs out)");
   sweep->add_option("--shard", so.shard,
                     "Run only this process's share I/N of the runs (a walk: of its chains), 0 ≤ I < N; 'auto': the SLURM array "
-                    "task's (SLURM_ARRAY_TASK_ID, _COUNT, _MIN). Shards may run at once into one --out");
+                    "task's (SLURM_ARRAY_TASK_ID, _COUNT, _MIN, _STEP); 'dynamic': claim the next unfinished, unlocked run "
+                    "until none is left (any number of processes, re-submitted or extra tasks share what is left). "
+                    "Shards may run at once into one --out");
 
   if (const auto stop = lfo::tools::parse_command_line(app, argc, argv, "lfo-sim")) return *stop;
   ro.config_given = run->count("config") > 0, ro.out_given = run->count("--out") > 0, ro.seeds_given = run->count("--seeds") > 0;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -27,6 +28,8 @@ struct BadInput : lfo::Error {
 ///               could not be written, e.g. on a full disk);
 ///   finished    summary.json and run.h5, and no checkpoint left.
 enum class FolderStatus { empty, configured, interrupted, finished };
+// (A run that failed at run time also leaves DIR/.lfo-failed with its error line: sweep status
+// reports it as failed; the folder's status stays what its files say.)
 
 FolderStatus folder_status(const std::filesystem::path& dir);
 std::string_view to_string(FolderStatus s);
@@ -44,9 +47,18 @@ std::string seed_folder(std::int64_t seed);
 /// "1-10", "1,3,5", "7" or a mix ("1-3,9"): seeds ≥ 0, each once. BadInput naming `flag`.
 std::vector<std::int64_t> parse_seeds(const std::string& text, std::string_view flag = "--seeds");
 
+/// The process that writes a run folder: its PID and host (DIR/.lfo-lock's "PID HOST").
+struct LockHolder {
+  std::string pid, host;
+};
+LockHolder parse_holder(const std::string& text);
+/// The live writer of `dir`, if one holds its lock (nullopt: none). Takes a shared lock for an
+/// instant where none is held.
+std::optional<LockHolder> lock_holder(const std::filesystem::path& dir);
+
 /// One writer per run folder: an exclusive flock on DIR/.lfo-lock, held while this object lives
 /// (released by the kernel when the process exits, however it exits). The file holds the
-/// writer's PID, named when a second writer is refused (BadInput).
+/// writer's PID and host, named when a second writer is refused (BadInput).
 class FolderLock {
  public:
   explicit FolderLock(const std::filesystem::path& dir);

@@ -20,12 +20,14 @@
 
 namespace lfo::run {
 
-/// A job's outcome; the values are lfo-sim's exit statuses.
+/// A job's outcome; the values are lfo-sim's exit statuses (README, "exit status").
 enum class Outcome : int {
   pending = -1,
-  finished = 0,   ///< outputs written, checkpoint removed
-  failed = 1,     ///< interrupted (a checkpoint is written), not started, or a runtime failure
-  bad_input = 2,  ///< a checkpoint or starting state that cannot be used
+  finished = 0,      ///< outputs written, checkpoint removed
+  failed = 1,        ///< a runtime failure (a full disk, memory), or not started after its walk's step failed
+  bad_input = 2,     ///< a checkpoint or starting state that cannot be used
+  interrupted = 75,  ///< stopped by a stop request with a checkpoint written, or not started because of
+                     ///< it: resumable, nothing is wrong (EX_TEMPFAIL: "try again")
 };
 
 /// One run of `params` into `dir`.
@@ -40,7 +42,7 @@ struct Job {
   std::atomic<std::uint64_t> events{0};
   std::atomic<int> outcome{static_cast<int>(Outcome::pending)};
   // Valid once outcome != pending.
-  bool interrupted = false;  ///< stopped by the stop flag (a checkpoint is written, or it never started)
+  bool interrupted = false;  ///< result() == interrupted: stopped by the stop flag (a checkpoint is written, or it never started)
   std::string error;         ///< why it did not finish (one line)
   nlohmann::json summary;    ///< summary.json's content once finished
 
@@ -62,7 +64,7 @@ struct Progress {
 using ProgressFn = std::function<void(const Progress&)>;
 
 /// Runs one job to its end, or until `stop` is set (then a checkpoint is written and the job is
-/// `failed` with interrupted = true). Never throws: the outcome and error say what happened.
+/// `interrupted`). Never throws: the outcome and error say what happened.
 /// Checkpoints every derived.checkpoint_interval; a failed write of the outputs keeps the
 /// finished run as a checkpoint that `resume` completes.
 void run_job(Job& job, const std::atomic<bool>& stop);
@@ -74,7 +76,8 @@ void run_job(Job& job, const std::atomic<bool>& stop);
 void run_jobs(Jobs& jobs, int threads, std::atomic<bool>& stop, const ProgressFn& progress = {},
               const std::vector<std::size_t>& chain_of = {}, double interval = 0.2);
 
-/// The worst outcome of the jobs (lfo-sim's exit status: 0, 1 or 2).
+/// The jobs' exit status: bad input (2) before a failure (1) before an interruption (75) before
+/// success (0) — what needs a person comes first.
 int exit_status(const Jobs& jobs);
 
 /// The resolved parameters of a config file (empty: the built-in column) with `sets` ("key=value"
@@ -99,6 +102,12 @@ std::unique_ptr<Job> resume_job(const std::filesystem::path& dir);
 
 /// A new run of `p` in `dir`: the folder made and locked, cleared of an earlier run, config.toml written.
 std::unique_ptr<Job> fresh_job(const std::filesystem::path& dir, const lfo::sim::Params& p);
+/// The same with the folder's lock already taken (the dynamic sweep locks before it looks).
+std::unique_ptr<Job> fresh_job(const std::filesystem::path& dir, const lfo::sim::Params& p, std::unique_ptr<FolderLock> lock);
+std::unique_ptr<Job> resume_job(const std::filesystem::path& dir, std::unique_ptr<FolderLock> lock);
+
+/// Tries to take `dir`'s lock (the folder made if missing); nullptr when another process holds it.
+std::unique_ptr<FolderLock> try_lock(const std::filesystem::path& dir);
 
 /// What `resume DIR` does: a run folder is continued; an ensemble folder's unfinished members are
 /// (finished ones left alone). BadInput for a finished run, a folder that is neither, or an

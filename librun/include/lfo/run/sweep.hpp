@@ -24,8 +24,8 @@ struct Shard {
   bool mine(std::size_t unit) const { return unit % count == index; }
 };
 
-/// "I/N" (0 ≤ I < N), or "auto": SLURM_ARRAY_TASK_ID − SLURM_ARRAY_TASK_MIN of
-/// SLURM_ARRAY_TASK_COUNT, as sbatch --array sets them; empty: the whole sweep. BadInput.
+/// "I/N" (0 ≤ I < N), or "auto": (SLURM_ARRAY_TASK_ID − SLURM_ARRAY_TASK_MIN) / SLURM_ARRAY_TASK_STEP
+/// of SLURM_ARRAY_TASK_COUNT, as sbatch --array sets them; empty: the whole sweep. BadInput.
 Shard parse_shard(const std::string& text);
 
 /// One run of a sweep.
@@ -63,6 +63,34 @@ SweepPlan plan_sweep(const SweepSpec& spec, const std::vector<SweepRun>& runs, c
 /// Refuses `root` if it holds a sweep of another spec (unless `force`) or is not a folder.
 void check_sweep_folder(const SweepSpec& spec, const std::filesystem::path& root, bool force);
 
+/// Dynamic shards (`lfo-sim sweep --shard dynamic`; a SLURM array's tasks): any number of
+/// processes share one sweep folder by claiming work as they go. Each worker takes the sweep's
+/// chains in seed-major order (a chain: one run, or a walk's steps of one grid point and seed)
+/// and, step by step, the folder's lock: a locked run is another process's (skipped, with the
+/// rest of its chain), a finished run of the same config is skipped, an interrupted one resumed,
+/// any other run; a walk's next step is locked before the last one is let go (no other process
+/// can slip in between). Re-submitted or extra tasks thus share what is left, whatever their
+/// count, index or step. The same folders and bits as one process (tests/cli/sweep_dynamic.sh).
+struct RunEvent {
+  enum class Kind { started, resumed, skipped_finished, skipped_locked, finished, interrupted, failed, bad_input };
+  Kind kind;
+  std::filesystem::path dir;  ///< relative to the sweep folder
+  std::string detail;         ///< the outcome's line (failed, interrupted), or the summary's events and seconds
+};
+std::string_view to_string(RunEvent::Kind k);
+using RunEventFn = std::function<void(const RunEvent&)>;  ///< called on the workers' threads, one at a time
+
+struct DynamicSweep {
+  std::size_t runs = 0;                                       ///< of the whole sweep
+  std::size_t ran = 0, finished = 0, skipped_finished = 0, skipped_locked = 0;
+  int status = 0;                                             ///< as exit_status: 2, 1, 75 or 0
+};
+/// Runs this process's claims with `threads` workers until no chain is left; refuses (BadInput),
+/// before any run, a folder of another spec or a run of another config (unless `force`).
+/// `progress` as in run_jobs (runs: the sweep's, done: the runs this process ran or skipped).
+DynamicSweep run_sweep_dynamic(const SweepSpec& spec, const std::vector<SweepRun>& runs, const std::filesystem::path& root, int threads,
+                               bool force, std::atomic<bool>& stop, const RunEventFn& on_event = {}, const ProgressFn& progress = {});
+
 /// The manifest DIR/sweep.json: the spec, and every point's keys, runs and their status (written
 /// atomically; format "lfo sweep 1", docs/sweeps.md).
 void write_manifest(const std::filesystem::path& root, const SweepSpec& spec);
@@ -83,6 +111,26 @@ std::vector<ManifestRun> read_manifest(const std::filesystem::path& root);
 /// BadInput when nothing finished is left.
 std::vector<std::string> expand_run_folders(const std::vector<std::string>& dirs, std::map<std::string, nlohmann::json>& point_of,
                                             std::vector<std::string>& notes);
+
+/// One run of a sweep as `lfo-sim sweep --status` reports it, from the manifest and the folder:
+/// `state` is running (a live process holds its lock: `pid`, `host`), finished, failed (its
+/// .lfo-failed line in `error`), interrupted (a checkpoint to resume) or pending (not started, or
+/// stopped before its first checkpoint); `since` the UTC time of the file that says so.
+struct RunStatus {
+  std::string point;
+  std::int64_t seed = 0;
+  std::filesystem::path dir;  ///< relative to the sweep folder
+  std::string state, since, pid, host, error;
+  double wall_seconds = 0;    ///< finished: summary.json's wall_seconds
+};
+struct SweepStatus {
+  std::string spec, spec_hash;
+  std::vector<RunStatus> runs;
+  std::map<std::string, std::size_t> counts;  ///< per state, every state present (0 included)
+};
+/// BadInput when `root` holds no sweep manifest.
+SweepStatus sweep_status(const std::filesystem::path& root);
+nlohmann::json to_json(const SweepStatus& s);
 
 /// A sweep's calibration (lfo-sim sweep --dry-run): the wall seconds per whole run of the point,
 /// from the second 20 periods (or 2% of the run) of a run started on the lattice. Stops early when `stop` is set.
