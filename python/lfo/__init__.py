@@ -406,17 +406,22 @@ class Sweep:
         return SweepPlan(self._spec.plan(_path(out, "out"), shard or "", bool(force)))
 
     def run(self, out, *, jobs=None, shard=None, force=False, progress="auto"):
-        """plan(out, shard=shard, force=force).run(jobs, progress)."""
+        """Runs the sweep (or a shard of it) into ``out``. ``shard="I/N"`` or "auto":
+        ``plan(out, shard=shard, force=force).run(jobs, progress)`` (returns the summaries).
+        ``shard="dynamic"``: claim the next unfinished, unlocked run until none is left, as
+        ``lfo-sim sweep --shard dynamic`` does, so that this process shares the sweep with any
+        others (returns {"ran", "finished", "skipped_finished", "skipped_locked", "status", "log"};
+        status 75: interrupted, resumable)."""
+        if shard == "dynamic":
+            jobs = _cores() if jobs is None else jobs
+            return _with_progress(progress, f"lfo sweep {out}", lambda cb: self._spec.run_dynamic(_path(out, "out"), jobs, bool(force), cb))
         return self.plan(out, shard=shard, force=force).run(jobs=jobs, progress=progress)
 
     def status(self, out):
-        """The sweep's state in ``out``: {"runs_total", "finished", "interrupted", "configured",
-        "empty", "runs": [per run: dir, point, seed, status, ...]}."""
-        runs = self.runs(out)
-        counts = {k: 0 for k in ("finished", "interrupted", "configured", "empty")}
-        for r in runs:
-            counts[r["status"]] += 1
-        return {"runs_total": len(runs), **counts, "runs": runs}
+        """Where the sweep in ``out`` stands (``lfo-sim sweep --status --json``): {"counts": {finished,
+        running, interrupted, failed, pending}, "runs": [dir, point, seed, state, since, and pid/host
+        (running), error (failed), wall_seconds (finished)], "runs_total", "spec", "spec_hash"}."""
+        return _lfo.sweep_status(_path(out, "out"))
 
     def __repr__(self):
         return f"<lfo.Sweep {self.path}: {len(self.points)} points × {len(self.seeds)} seeds>"

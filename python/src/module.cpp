@@ -355,6 +355,7 @@ PYBIND11_MODULE(_lfo, m) {
     lfo::run::Jobs js = lfo::run::plan_resume(dir);
     return run_jobs(js, std::min<int>(jobs, static_cast<int>(js.size())), progress);
   });
+  m.def("sweep_status", [](const fs::path& root) { return to_py(lfo::run::to_json(lfo::run::sweep_status(root))); });
   m.def("folder_status", [](const fs::path& d) { return std::string(lfo::run::to_string(lfo::run::folder_status(d))); });
   m.def("ensemble_members", &lfo::run::ensemble_members);
   m.def("parse_seeds", [](const std::string& s) { return lfo::run::parse_seeds(s, "seeds"); });
@@ -389,6 +390,41 @@ PYBIND11_MODULE(_lfo, m) {
         }
         return l;
       }, py::arg("out"), py::arg("shard") = "")
+      .def("run_dynamic", [](const Sweep& s, const fs::path& root, int jobs, bool force, const py::object& progress) {
+        if (root.empty()) throw py::value_error("out: the sweep's folder name is empty");
+        if (jobs < 1) throw py::value_error("jobs: allowed an integer ≥ 1, got " + std::to_string(jobs));
+        const std::vector<lfo::run::SweepRun> runs = lfo::run::resolve_sweep(*s.spec, root);
+        lfo::run::check_sweep_folder(*s.spec, root, force);
+        fs::create_directories(root);
+        lfo::run::write_manifest(root, *s.spec);
+        std::atomic<bool> stop{false};
+        std::optional<py::error_already_set> pending;
+        std::vector<std::pair<std::string, std::string>> log;  // (dir, event): gathered on the workers, returned
+        lfo::run::DynamicSweep r;
+        {
+          py::gil_scoped_release nogil;
+          r = lfo::run::run_sweep_dynamic(
+              *s.spec, runs, root, jobs, force, stop,
+              [&](const lfo::run::RunEvent& e) { log.emplace_back(e.dir.string(), std::string(lfo::run::to_string(e.kind))); },
+              [&](const lfo::run::Progress& p) {
+                py::gil_scoped_acquire gil;
+                if (pending) return;
+                try {
+                  if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+                  if (!progress.is_none()) progress(progress_dict(p));
+                } catch (py::error_already_set& e) {
+                  pending.emplace(std::move(e));
+                  stop = true;
+                }
+              });
+        }
+        lfo::run::write_manifest(root, *s.spec);
+        if (pending) throw std::move(*pending);
+        py::dict d;
+        d["runs"] = r.runs, d["ran"] = r.ran, d["finished"] = r.finished, d["skipped_finished"] = r.skipped_finished;
+        d["skipped_locked"] = r.skipped_locked, d["status"] = r.status, d["log"] = log;
+        return d;
+      }, py::arg("out"), py::arg("jobs"), py::arg("force"), py::arg("progress"))
       .def("plan", [](const Sweep& s, const fs::path& root, const std::string& shard, bool force) {
         if (root.empty()) throw py::value_error("out: the sweep's folder name is empty");
         const lfo::run::Shard sh = lfo::run::parse_shard(shard);

@@ -243,12 +243,16 @@ def test_sweep_plans_as_lfo_sim_sweep(tmp_path):
     for d in finished(py_out):
         assert slurp(py_out / d / "final_state.bin") == slurp(cli_out / d / "final_state.bin"), d
     st = sw.status(py_out)
-    assert st["runs_total"] == 6 and st["finished"] == len(done)
+    assert st == json.loads(tool(SIM, "sweep", "--status", str(py_out), "--json").stdout)
+    assert st["runs_total"] == 6 and st["counts"]["finished"] == len(done) and st["counts"]["pending"] == 6 - len(done)
     m = json.load(open(py_out / "sweep.json"))
     assert m["runs_finished"] == len(done) and m["spec_hash"] == sw.hash
     # The tool continues what Python began: the other shards, nothing redone.
     r = tool(SIM, "sweep", str(spec), "--out", str(py_out), "--jobs", "2")
     assert f"{len(done)} finished before" in r.stderr
+    # A dynamic claimer from Python shares the sweep with the tool: the rest, nothing twice.
+    dyn = sw.run(py_out, shard="dynamic", jobs=2, progress=None)
+    assert dyn["status"] == 0 and dyn["ran"] == 0 and dyn["skipped_finished"] == 6, dyn
     with pytest.raises(lfo.SweepSpecError, match="unknown entry 'grdi'"):
         bad = tmp_path / "bad.toml"
         bad.write_text("seeds = [1]\n[grdi]\nx = [1]\n")
