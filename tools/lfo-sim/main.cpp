@@ -9,6 +9,7 @@
 #include <charconv>
 #include <cmath>
 #include <csignal>
+#include <sys/wait.h>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -19,6 +20,7 @@
 
 #include "../common/command_line.hpp"
 #include "lfo/run/runner.hpp"
+#include "lfo/run/slurm.hpp"
 #include "lfo/run/sweep.hpp"
 #include "lfo/sim/config.hpp"
 #include "lfo/sim/config_schema.hpp"
@@ -224,7 +226,9 @@ int cmd_resume(const std::string& dir, int threads, bool quiet, bool json) {
 struct SweepOptions {
   std::string spec, out;
   int jobs = 1;
-  bool force = false, dry_run = false, quiet = false, status = false, json = false;
+  bool force = false, dry_run = false, quiet = false, status = false, json = false, slurm = false;
+  int slurm_tasks = 0;   ///< --slurm-tasks (0: one per chain, at most 16)
+  std::string sbatch;    ///< --sbatch "OPTIONS" for both jobs
   std::string shard;  ///< "I/N" or "auto" (a SLURM array task); empty: every run
 };
 
@@ -315,6 +319,54 @@ int sweep_status(const SweepOptions& o) {
   return kExitOk;
 }
 
+/// A command line for a shell: each word single-quoted where it needs it.
+std::string shell_line(const std::vector<std::string>& argv) {
+  std::string out;
+  for (const auto& a : argv) {
+    const bool plain = !a.empty() && a.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789-_=./:,%@+") == std::string::npos;
+    std::string q = "'";
+    for (char c : a) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    out += (out.empty() ? "" : " ") + (plain ? a : q + "'");
+  }
+  return out;
+}
+
+/// Runs a command line through the shell; returns its stdout (trailing newline cut) and exit status.
+std::pair<std::string, int> run_shell(const std::string& line) {
+  std::FILE* f = ::popen(line.c_str(), "r");
+  if (!f) return {"", -1};
+  std::string out;
+  char buf[256];
+  while (std::fgets(buf, sizeof buf, f)) out += buf;
+  const int st = ::pclose(f);
+  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
+  return {out, WIFEXITED(st) ? WEXITSTATUS(st) : -1};
+}
+
+/// --slurm: the array job and its gather job written into DIR/slurm/ and (without --dry-run) submitted.
+int sweep_slurm(const SweepOptions& o, const std::vector<lfo::run::SweepRun>& runs) {
+  const fs::path self = fs::read_symlink("/proc/self/exe");
+  const fs::path model = fs::exists(self.parent_path() / "lfo-model") ? self.parent_path() / "lfo-model" : fs::path("lfo-model");
+  const std::size_t chains = runs.empty() ? 1 : runs.back().chain + 1;
+  const int tasks = o.slurm_tasks > 0 ? o.slurm_tasks : static_cast<int>(std::min<std::size_t>(chains, 16));
+  const lfo::run::SlurmJobs j = lfo::run::write_slurm_jobs(o.spec, o.out, self, model, tasks, o.jobs, o.sbatch);
+  std::cout << "lfo-sim: wrote " << j.array_script.string() << " and " << j.gather_script.string() << "\n";
+  if (o.dry_run) {
+    std::cout << shell_line(j.array_command) << "\n" << shell_line(j.gather_command) << "   # AFTEROK_JOBID: the array's job id\n";
+    return kExitOk;
+  }
+  const auto [array_id, rc] = run_shell(shell_line(j.array_command));
+  if (rc != 0 || array_id.empty()) throw std::runtime_error("sbatch of the array job failed (exit " + std::to_string(rc) + "): " + shell_line(j.array_command));
+  std::vector<std::string> gather = j.gather_command;
+  for (auto& a : gather)
+    if (a == "--dependency=afterok:AFTEROK_JOBID") a = "--dependency=afterok:" + array_id.substr(0, array_id.find(';'));
+  const auto [gather_id, rc2] = run_shell(shell_line(gather));
+  if (rc2 != 0 || gather_id.empty()) throw std::runtime_error("sbatch of the gather job failed (exit " + std::to_string(rc2) + "): " + shell_line(gather));
+  std::cout << "lfo-sim: submitted array job " << array_id << " (" << tasks << " tasks) and gather job " << gather_id
+            << " (afterok: " << (fs::absolute(o.out) / "fit.csv").string() << "); lfo-sim sweep --status " << o.out << " follows it\n";
+  return kExitOk;
+}
+
 int cmd_sweep(const SweepOptions& o) {
   if (o.status) return sweep_status(o);
   if (o.spec.empty()) throw BadInput("sweep: the spec file name is empty");
@@ -326,6 +378,7 @@ int cmd_sweep(const SweepOptions& o) {
   // Every point of every seed is resolved before anything is written (bad input: exit 2).
   const std::vector<lfo::run::SweepRun> runs = lfo::run::resolve_sweep(spec, root);
   lfo::run::check_sweep_folder(spec, root, o.force);
+  if (o.slurm) return sweep_slurm(o, runs);
   if (o.dry_run) return sweep_estimate(o, spec, runs);
   if (dynamic) return sweep_dynamic(o, spec, runs);
   lfo::run::SweepPlan plan = lfo::run::plan_sweep(spec, runs, root, shard, o.force);
@@ -391,6 +444,9 @@ int main(int argc, char** argv) {
   sweep->add_option("--out", so.out, "The sweep's folder: DIR/POINT/seed-NNNN/ and DIR/sweep.json (required but with --status)");
   sweep->add_flag("--status", so.status, "Print every run's state (finished, running: by which PID and host, interrupted, failed, pending) and when; nothing runs");
   sweep->add_flag("--json", so.json, "With --status: print JSON");
+  sweep->add_flag("--slurm", so.slurm, "Write DIR/slurm/array.sbatch (tasks claim runs dynamically) and gather.sbatch (lfo-model fit into DIR/fit.csv, afterok) and submit both with sbatch (--dry-run: write and print the commands only)");
+  sweep->add_option("--slurm-tasks", so.slurm_tasks, "With --slurm: array tasks (default: one per run or walk chain, at most 16)")->check(CLI::Range(1, 100000));
+  sweep->add_option("--sbatch", so.sbatch, "With --slurm: more sbatch options for both jobs, e.g. \"--time=2:00:00 --partition=short\"");
   sweep->add_option("--jobs", so.jobs, "Runs at once (default: the cores)")->check(CLI::Range(1, 1024));
   sweep->add_flag("--force", so.force, "Accept a changed spec: redo the runs whose config changed");
   sweep->add_flag("--dry-run", so.dry_run, "Print the points and a run-time estimate from short calibration runs; run nothing");
@@ -402,6 +458,7 @@ int main(int argc, char** argv) {
                     "Shards may run at once into one --out");
 
   if (const auto stop = lfo::tools::parse_command_line(app, argc, argv, "lfo-sim")) return *stop;
+  if (so.slurm && sweep->count("--jobs") == 0) so.jobs = 1;  // an array task asks for one CPU unless told
   ro.config_given = run->count("config") > 0, ro.out_given = run->count("--out") > 0, ro.seeds_given = run->count("--seeds") > 0;
   if (check->parsed() && check->count("config") > 0 && config.empty()) {
     std::cerr << "lfo-sim: error: the config file name is empty (omit it for the built-in column)\n";
