@@ -59,6 +59,11 @@ if(LFO_BUILD_TOOLS)
   add_test(NAME cli.sweep_dynamic COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep_dynamic.sh $<TARGET_FILE:lfo-sim>
            ${CMAKE_CURRENT_BINARY_DIR}/sweep_dynamic_work)
   set_tests_properties(cli.sweep_dynamic PROPERTIES TIMEOUT 240)
+  # A real single-node SLURM (issue #24 item 5): installs slurmctld/slurmd/munge if missing, starts
+  # and stops its own daemons; exit 77 (skipped) where they cannot be installed or started.
+  add_test(NAME slurm.cluster COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/cluster.sh $<TARGET_FILE:lfo-sim> $<TARGET_FILE:lfo-model>
+           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/slurm_work)
+  set_tests_properties(slurm.cluster PROPERTIES LABELS slurm TIMEOUT 900 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
   add_test(NAME cli.walk COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/walk.sh $<TARGET_FILE:lfo-sim> ${CMAKE_CURRENT_BINARY_DIR}/walk_work)
   set_tests_properties(cli.walk PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
   add_test(NAME cli.phase COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/phase.sh $<TARGET_FILE:lfo-sim> $<TARGET_FILE:lfo-model>
