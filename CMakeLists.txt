@@ -120,6 +120,10 @@ install(TARGETS lfo_base lfo_sim lfo_model lfo_run lfo_warnings EXPORT lfoTarget
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY libbase/include/ libsim/include/ libmodel/include/ librun/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY data/configs DESTINATION ${CMAKE_INSTALL_DATADIR}/lfo)
+# For cluster users (docs/sweeps.md): the array job, and the Python readers the docs' snippets use.
+install(FILES data/slurm/sweep-array.sbatch DESTINATION ${CMAKE_INSTALL_DATADIR}/lfo/slurm
+        PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+install(FILES data/studies/lfo_results.py DESTINATION ${CMAKE_INSTALL_DATADIR}/lfo/python)
 install(EXPORT lfoTargets NAMESPACE lfo:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lfo)
 configure_package_config_file(cmake/lfoConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/lfoConfig.cmake
                               INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lfo)
@@ -127,12 +131,43 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/lfoConfigVersion.cm
                                  COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/lfoConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/lfoConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lfo)
-# pkg-config (lfo.pc): libmodel for analysis codes that do not use CMake. lfo's libraries are
-# static, so their dependencies are listed in Libs as the build found them (HDF5: Debian ships a
-# serial and an MPI flavour; lfo.pc names the one lfo was built with).
-set(_lfo_pc_deps "")
-foreach(_lib ${HDF5_C_LIBRARIES} ${GSL_LIBRARIES} ${FFTW3_LINK_LIBRARIES})
-  string(APPEND _lfo_pc_deps " ${_lib}")
+# pkg-config (lfo.pc): lfo::run, lfo::sim and lfo::model for codes that do not use CMake. lfo's
+# libraries are static, so their dependencies are listed in Libs, as -L/-l pairs of the libraries
+# this build found (HDF5: Debian ships a serial and an MPI flavour; lfo.pc names the one lfo was
+# built with), and Cflags carries HDF5's headers (lfo/base/h5.hpp includes hdf5.h). The prefix is
+# the .pc file's own place, so a copied prefix works as well as `cmake --install --prefix P`.
+# lfo_pc_libs(OUT LIB...): a library file as "-L<dir> -l<name>", a name or flag as it is.
+function(lfo_pc_libs out)
+  set(r "")
+  foreach(l ${ARGN})
+    get_filename_component(n "${l}" NAME)
+    if(n MATCHES "^lib(pthread|dl)\\.a$")
+      string(APPEND r " -l${CMAKE_MATCH_1}")
+    elseif(IS_ABSOLUTE "${l}" AND n MATCHES "^lib(.+)\\.(so|a)(\\.[0-9.]+)?$")
+      get_filename_component(d "${l}" DIRECTORY)
+      string(APPEND r " -L${d} -l${CMAKE_MATCH_1}")
+    elseif(IS_ABSOLUTE "${l}")
+      string(APPEND r " ${l}")
+    elseif(l MATCHES "^-")
+      string(APPEND r " ${l}")
+    else()
+      string(APPEND r " -l${l}")
+    endif()
+  endforeach()
+  set(${out} "${r}" PARENT_SCOPE)
+endfunction()
+get_target_property(_lfo_toml_lib tomlplusplus::tomlplusplus IMPORTED_LOCATION)
+if(NOT _lfo_toml_lib)
+  get_target_property(_lfo_toml_lib tomlplusplus::tomlplusplus IMPORTED_LOCATION_RELEASE)
+endif()
+set(_lfo_toml "")
+if(_lfo_toml_lib)
+  set(_lfo_toml ${_lfo_toml_lib})
+endif()
+lfo_pc_libs(_lfo_pc_deps ${_lfo_toml} ${HDF5_C_LIBRARIES} ${GSL_LIBRARIES} ${FFTW3_LINK_LIBRARIES})
+set(_lfo_pc_cflags "")
+foreach(_d ${HDF5_C_INCLUDE_DIRS})
+  string(APPEND _lfo_pc_cflags " -I${_d}")
 endforeach()
 # Relative to the .pc file, so that `cmake --install --prefix P` gives a working file anywhere.
 file(RELATIVE_PATH _lfo_pc_up /_p/${CMAKE_INSTALL_LIBDIR}/pkgconfig /_p)
@@ -142,9 +177,9 @@ libdir=\${prefix}/${CMAKE_INSTALL_LIBDIR}
 includedir=\${prefix}/${CMAKE_INSTALL_INCLUDEDIR}
 
 Name: lfo
-Description: ${PROJECT_DESCRIPTION} (libmodel: models, spectra, ensembles)
+Description: ${PROJECT_DESCRIPTION} (lfo::run studies, lfo::sim the simulator, lfo::model models and spectra)
 Version: ${PROJECT_VERSION}
-Cflags: -I\${includedir} -std=c++20
-Libs: -L\${libdir} -llfo_model -llfo_base $<TARGET_LINKER_FILE:SUNDIALS::cvode_shared> $<TARGET_LINKER_FILE:SUNDIALS::kinsol_shared> $<TARGET_LINKER_FILE:SUNDIALS::nvecserial_shared>${_lfo_pc_deps}
+Cflags: -I\${includedir}${_lfo_pc_cflags} -std=c++20 -pthread
+Libs: -L\${libdir} -llfo_run -llfo_sim -llfo_model -llfo_base $<TARGET_LINKER_FILE:SUNDIALS::cvode_shared> $<TARGET_LINKER_FILE:SUNDIALS::kinsol_shared> $<TARGET_LINKER_FILE:SUNDIALS::nvecserial_shared>${_lfo_pc_deps} -pthread
 ")
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/lfo.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

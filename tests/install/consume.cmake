@@ -5,6 +5,23 @@ execute_process(COMMAND ${CMAKE_COMMAND} --install ${BUILD} --prefix ${WORK}/pre
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "cmake --install failed: ${rc}")
 endif()
+# lfo.pc from a copied prefix (issue #24 item 6): a consumer built with pkg-config alone links
+# libmodel (the example) and lfo::sim and lfo::run (pc_consumer.cpp), and both run.
+file(REMOVE_RECURSE ${WORK}/copied)
+file(COPY ${WORK}/prefix/ DESTINATION ${WORK}/copied)
+execute_process(COMMAND bash -c "set -e; export PKG_CONFIG_PATH=${WORK}/copied/lib/pkgconfig
+  c++ -O1 -o ${WORK}/pc_model ${SRC}/docs/examples/omega0_models.cpp $(pkg-config --cflags --libs lfo)
+  c++ -O1 -o ${WORK}/pc_consumer ${SRC}/tests/install/pc_consumer.cpp $(pkg-config --cflags --libs lfo)
+  ${WORK}/pc_model 0.5 2 16.7; ${WORK}/pc_consumer"
+  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0 OR NOT out MATCHES "omega0_continuum = 0.5 rad/t_g" OR NOT out MATCHES "events [1-9][0-9]*, seed-0007")
+  message(FATAL_ERROR "a pkg-config consumer of a copied prefix failed (${rc}):\n${out}\n${err}")
+endif()
+foreach(f share/lfo/slurm/sweep-array.sbatch share/lfo/python/lfo_results.py)
+  if(NOT EXISTS ${WORK}/prefix/${f})
+    message(FATAL_ERROR "cmake --install did not install ${f}")
+  endif()
+endforeach()
 # import lfo from the prefix alone (issue #23): a fresh interpreter in another folder, the build
 # tree off the path; the module must come from PREFIX/LFO_PYTHON_INSTALL_DIR and work.
 if(PYTHON)
