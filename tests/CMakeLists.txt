@@ -59,6 +59,8 @@ if(LFO_BUILD_TOOLS)
   add_test(NAME cli.sweep_dynamic COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep_dynamic.sh $<TARGET_FILE:lfo-sim>
            ${CMAKE_CURRENT_BINARY_DIR}/sweep_dynamic_work)
   set_tests_properties(cli.sweep_dynamic PROPERTIES TIMEOUT 240)
+  add_test(NAME cli.hostile COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/hostile.sh $<TARGET_FILE:lfo-sim> $<TARGET_FILE:lfo-model>
+           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/hostile_work)
   add_test(NAME cli.slurm_dry_run COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/slurm_dry_run.sh $<TARGET_FILE:lfo-sim>
            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/slurm_dry_run_work)
   # A real single-node SLURM (issue #24 item 5): installs slurmctld/slurmd/munge if missing, starts

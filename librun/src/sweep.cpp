@@ -108,7 +108,10 @@ void check_sweep_folder(const SweepSpec& spec, const fs::path& root, bool force)
   if (fs::exists(root / "sweep.json")) {
     std::ifstream in(root / "sweep.json");
     const nlohmann::json m = nlohmann::json::parse(in, nullptr, false);
-    const std::string old = m.is_object() && m.contains("spec_hash") && m["spec_hash"].is_string() ? m["spec_hash"].get<std::string>() : "";
+    const bool manifest = m.is_object() && m.contains("spec_hash") && m["spec_hash"].is_string();
+    if (!manifest && !force)
+      throw BadInput((root / "sweep.json").string() + ": not an lfo sweep manifest (damaged?): --force rewrites it from the folders");
+    const std::string old = manifest ? m["spec_hash"].get<std::string>() : "";
     if (old != spec.hash && !force)
       throw BadInput("'" + root.string() + "' holds a sweep of another spec (sweep.json, spec hash " + old.substr(0, 16) +
                      "): use another --out, or --force to redo the runs whose config changed");
@@ -357,16 +360,29 @@ std::vector<ManifestRun> read_manifest(const fs::path& root) {
   const nlohmann::json m = nlohmann::json::parse(in, nullptr, false);
   if (!m.is_object() || !m.contains("points") || !m["points"].is_array()) throw BadInput(manifest.string() + ": not an lfo sweep manifest");
   std::vector<ManifestRun> out;
-  for (const auto& pt : m["points"])
-    for (const auto& r : pt.value("runs", nlohmann::json::array())) {
-      ManifestRun mr;
-      mr.point = pt.value("name", "");
-      mr.keys = pt.value("keys", nlohmann::json::object());
-      mr.seed = r.value("seed", std::int64_t{0});
-      const std::string rel = r.value("dir", "");
-      mr.dir = rel.empty() ? fs::path() : root / rel;
-      out.push_back(std::move(mr));
+  // Every field of the shape lfo writes, or one line naming the file (issue #25 item 8: a `dir`
+  // that was not a string gave a raw JSON exception and exit 1).
+  auto bad = [&](const std::string& what) { return BadInput(manifest.string() + ": not an lfo sweep manifest (" + what + ")"); };
+  try {
+    for (const auto& pt : m["points"]) {
+      if (!pt.is_object() || !pt.contains("runs") || !pt["runs"].is_array()) throw bad("a point without its runs");
+      for (const auto& r : pt["runs"]) {
+        if (!r.is_object() || !r.contains("dir") || !r["dir"].is_string()) throw bad("a run without its folder");
+        ManifestRun mr;
+        mr.point = pt.value("name", "");
+        mr.keys = pt.value("keys", nlohmann::json::object());
+        mr.seed = r.value("seed", std::int64_t{0});
+        const std::string rel = r["dir"].get<std::string>();
+        bool outside = rel.empty() || fs::path(rel).is_absolute();
+        for (const auto& c : fs::path(rel)) outside = outside || c == "..";
+        if (outside) throw bad("a run folder outside the sweep: " + rel.substr(0, 80));
+        mr.dir = root / rel;
+        out.push_back(std::move(mr));
+      }
     }
+  } catch (const nlohmann::json::exception& e) {
+    throw bad(e.what());
+  }
   return out;
 }
 

@@ -85,6 +85,9 @@ std::vector<std::string> SweepSpec::sets(const SweepPoint& p) const {
 SweepSpec read_sweep_spec(const std::filesystem::path& file) {
   SweepSpec s;
   s.path = file;
+  std::error_code ec;
+  if (const auto st = std::filesystem::status(file, ec); !ec && std::filesystem::exists(st) && !std::filesystem::is_regular_file(st))
+    fail(s, std::string("not a sweep spec (") + (std::filesystem::is_directory(st) ? "a folder" : "not a regular file") + "): allowed a TOML file");
   std::ifstream in(file, std::ios::binary);
   if (!in) fail(s, "cannot open the sweep spec");
   std::string text(1 << 20, '\0');

@@ -404,6 +404,23 @@ Params parse_config(std::string_view toml_text, std::span<const std::string> ove
        << one_line(std::string(e.description()));
     throw ConfigError(os.str());
   }
+  // Two members of one exclusive group both given as overrides: which one is meant? Refuse naming
+  // both (issue #25 item 7: the later one won silently). One override of a group still replaces
+  // the file's member.
+  {
+    std::array<std::string, kExclusive.size()> seen;
+    for (const auto& ov : overrides) {
+      std::string key = ov.substr(0, ov.find('='));
+      key.erase(0, key.find_first_not_of(" \t"));
+      key.erase(key.find_last_not_of(" \t") + 1);
+      for (std::size_t g = 0; g < kExclusive.size(); ++g)
+        if (std::find(kExclusive[g].begin(), kExclusive[g].end(), key) != kExclusive[g].end()) {
+          if (!seen[g].empty() && seen[g] != key)
+            throw ConfigError(src + ": " + seen[g] + " and " + key + " are both set (--set, a sweep's [set], [grid] or [walk]): give only one of them");
+          seen[g] = key;
+        }
+    }
+  }
   for (const auto& ov : overrides) apply_override(root, ov, src);
 
   Reader r(root, src);
@@ -538,6 +555,16 @@ Params parse_config(std::string_view toml_text, std::span<const std::string> ove
 }
 
 Params load_config(const std::filesystem::path& path, std::span<const std::string> overrides) {
+  // A regular file only (issue #25 items 2 and 8: a FIFO blocked forever, a folder or
+  // /proc/self/mem read as an empty config said "missing required key 'box.lx'").
+  std::error_code ec;
+  const auto st = std::filesystem::status(path, ec);
+  if (!ec && std::filesystem::exists(st) && !std::filesystem::is_regular_file(st))
+    throw ConfigError(path.string() + ": not a config file (" +
+                      (std::filesystem::is_directory(st) ? std::string("a folder") : std::string("not a regular file")) +
+                      "): allowed a TOML file");
+  if (!ec && std::filesystem::exists(st) && path.string().rfind("/proc/", 0) == 0)
+    throw ConfigError(path.string() + ": not a config file (a /proc file): allowed a TOML file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError(path.string() + ": cannot open config file");
   // A config is a page of text: read at most 1 MiB (so that /dev/zero or a wrong path to a

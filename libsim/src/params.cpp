@@ -11,6 +11,7 @@
 #include "lfo/sim/errors.hpp"
 #include "lfo/sim/drive.hpp"
 #include "lfo/sim/lattice.hpp"
+#include "lfo/sim/engine/cell_grid.hpp"
 
 namespace lfo::sim {
 namespace {
@@ -141,7 +142,6 @@ void resolve(Params& p) {
       fail("init.z0 = " + num(*p.init.z0) + " is out of range: allowed ≥ A + a + init.perturbation = " + num(lowest) +
            " (above the highest floor position)");
   }
-
   // Times: [run] and output intervals are in periods when the run is given in periods.
   if (p.run.unit == RunUnit::periods && p.drive.shape == DriveShape::none)
     fail("run.periods needs a drive; with drive.shape = \"none\" give run.duration in t_g");
@@ -158,6 +158,17 @@ void resolve(Params& p) {
   if (const double lo = std::max(p.run.sample_interval, p.run.duration / 65536.0); p.output.phase && p.output.phase_window < lo)
     fail("output.phase_window = " + num(p.output.phase_window) + " is out of range: allowed ≥ " + num(lo) +
          " (run.sample_interval, and the measured window / 65536), in the run's unit");
+  // More than one checkpoint or snapshot per sample and more than 10^6 of them make a run
+  // practically endless (issue #25 item 2: a
+  // snapshot every 1e-300 looped inside one sample; a checkpoint every 1e-12 never ended).
+  {
+    const double length = p.run.transient + p.run.duration;
+    for (auto [key, v, span] : {std::tuple{"run.checkpoint_interval", p.run.checkpoint_interval, length},
+                                std::tuple{"output.snapshot_interval", p.output.snapshot_interval, length}})
+      if (v != 0.0 && v < p.run.sample_interval && !(span / v <= 1e6))
+        fail(std::string(key) + " = " + num(v) + " is out of range: allowed 0, ≥ run.sample_interval = " + num(p.run.sample_interval) +
+             ", or ≥ the run's length / 10^6 = " + num(span / 1e6) + " (in the run's unit)");
+  }
   if (p.run.sample_interval > p.run.duration)
     fail("run.sample_interval = " + num(p.run.sample_interval) + " is out of range: allowed ≤ the measured window (" +
          num(p.run.duration) + ")");
@@ -199,6 +210,32 @@ void resolve(Params& p) {
          " samples" + (phase_bytes > 0 ? ", " + gib(phase_bytes) + " GiB of phase-observer windows" : std::string()) +
          "): allowed at most 80% of this machine's " + gib(ram) + " GiB (a longer output.phase_window or output.phase = false needs less)");
   }
+  // The cell grid's cap (engine/cell_grid.hpp): the box's cells per layer, and in an open box the
+  // initial lattice's top (init.z0 and init.spacing), must fit 2^26 cells of the engine's cell
+  // edge (issue #25 item 1: a lattice of spacing 1e10 overflowed the grid's layer index).
+  {
+    const double shell = p.engine.neighbour_shell;
+    const double cs = p.engine.neighbours == NeighbourSearch::lists ? std::max(p.engine.cell_size, 1.0 + shell) : p.engine.cell_size;
+    auto across = [&](double l, bool periodic) { return std::max(1.0, std::floor((periodic ? l : l - 1.0) / cs)); };
+    const double per_layer = across(p.box.lx, p.box.x == SideBoundary::periodic) * across(p.box.ly, p.box.y == SideBoundary::periodic) *
+                             (p.box.z == ZBoundary::periodic ? std::max(1.0, std::floor(p.box.lz / cs)) : 1.0);
+    const double cap = static_cast<double>(engine::kMaxGridCells);
+    if (!(per_layer <= cap))
+      fail("box.lx × box.ly = " + num(p.box.lx) + " × " + num(p.box.ly) + (p.box.z == ZBoundary::periodic ? " × " + num(p.box.lz) : std::string()) +
+           " gives " + num(per_layer) + " cells of " + num(cs) + " d: allowed at most 2^26 cells (a smaller box, or a larger engine.cell_size)");
+    if (p.box.z == ZBoundary::open && d.n > 0 && shape.nx > 0 && shape.ny > 0) {
+      const double layers = std::ceil(static_cast<double>(d.n) / static_cast<double>(shape.nx * shape.ny));
+      const double top = shape.z0 + (layers - 1.0) * shape.dz + p.init.perturbation;
+      const double floor_low = p.drive.shape == DriveShape::none ? 0.0 : -p.drive.amplitude;
+      const double height = std::floor(cap / per_layer) * cs;  // above the lowest floor position
+      if (!(top - floor_low < height))
+        fail(std::string(p.init.z0 && std::abs(*p.init.z0) * 2 > (layers - 1.0) * shape.dz ? "init.z0 = " + num(*p.init.z0)
+                                                                                           : "init.spacing = " + num(p.init.spacing)) +
+             " puts the initial lattice's top (" + num(layers) + " layers) at z = " + num(top) + " d: allowed below z = " +
+             num(floor_low + height) + " d, the cell grid's cap of 2^26 cells over this box");
+    }
+  }
+
   if (p.engine.riding_choice.automatic) p.engine.riding = riding_auto_decision(p).on;
 }
 

@@ -286,11 +286,27 @@ TEST(ConfigErrors, MessagesStayShortAndSayWhatToDo) {
   EXPECT_TRUE(contains(unknown, "unknown key")) << unknown.substr(0, 200);
   EXPECT_LT(unknown.size(), 400u);
   try {
-    lfo::sim::load_config("/dev/zero");
+    lfo::sim::load_config("/dev/zero");  // refused before a byte is read: not a regular file (issue #25)
     FAIL() << "/dev/zero was read as a config";
+  } catch (const ConfigError& e) {
+    EXPECT_TRUE(contains(e.what(), "not a config file (not a regular file)")) << e.what();
+  }
+  // A regular file beyond 1 MiB is read no further.
+  const std::string big = std::string(LFO_BINARY_DIR) + "/big-config.toml";
+  {
+    std::FILE* f = std::fopen(big.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    const std::string line(1023, '#');
+    for (int k = 0; k < 1100; ++k) std::fprintf(f, "%s\n", line.c_str());
+    std::fclose(f);
+  }
+  try {
+    lfo::sim::load_config(big);
+    FAIL() << "a 1.1 MiB file was read as a config";
   } catch (const ConfigError& e) {
     EXPECT_TRUE(contains(e.what(), "larger than 1 MiB")) << e.what();
   }
+  std::remove(big.c_str());
 }
 
 TEST(ConfigErrors, WrongTypesAndChoices) {
@@ -324,8 +340,12 @@ TEST(ConfigErrors, ExclusiveAndInconsistentKeys) {
   const std::string two = "[box]\nlx=5.0\nly=5.0\n[particles]\nn=3\n[drive]\namplitude=1.0\nomega=1.0\ngamma=2.0\n[run]\nperiods=1.0\n";
   EXPECT_TRUE(contains(error_of(two), "give only one of drive.omega or drive.strength or drive.gamma"));
   EXPECT_TRUE(contains(error_of(std::string(kMinimal) + "duration = 4.0\n"), "give only one of run.periods or run.duration"));
-  // On the command line the later override of a group wins.
-  EXPECT_EQ(parse(kMinimal, {"run.duration=4.0", "run.periods=3.0"}).run.unit, RunUnit::periods);
+  // Two members of one group as overrides: refused naming both (issue #25 item 7; the later one
+  // used to win silently). One override still replaces the file's member.
+  EXPECT_TRUE(contains(error_of(kMinimal, {"run.duration=4.0", "run.periods=3.0"}), "run.duration and run.periods are both set"));
+  EXPECT_TRUE(contains(error_of(kMinimal, {"drive.gamma=25", "drive.omega=5"}), "drive.gamma and drive.omega are both set"));
+  EXPECT_EQ(parse(kMinimal, {"drive.gamma=25", "drive.gamma=30"}).drive.frequency_value, 30.0) << "one key twice: the later value";
+  EXPECT_EQ(parse(kMinimal, {"drive.gamma=25"}).drive.frequency_key, FrequencyKey::gamma);
   EXPECT_TRUE(contains(error_of(kMinimal, {"run.transient=4.0"}), "either in periods"));
   // Periodic z is for bulk tests only.
   EXPECT_TRUE(contains(error_of(kMinimal, {"box.z=periodic", "box.lz=10.0"}), "box.z = \"periodic\" needs gravity.g = 0"));
@@ -585,4 +605,22 @@ TEST(ConfigSchema, TheResolvedConfigWritesKeysInTheSchemasOrder) {
     section = sec, last = pos, at = pos;
   }
   EXPECT_GT(at, 0u);
+}
+
+TEST(ConfigErrors, TheGridsCapBoundsTheBoxAndTheLattice) {
+  // Issue #25 item 1: a lattice of spacing 1e10 in a small box crashed in the engine (its layer
+  // index overflowed); a box of 2^31 d filled the grid for seconds ignoring SIGTERM. check refuses both.
+  EXPECT_TRUE(contains(error_of(kMinimal, {"box.lx=3.0", "box.ly=3.0", "particles.n=20", "init.spacing=1e10"}),
+                       "init.spacing = 1e+10 puts the initial lattice's top"));
+  EXPECT_TRUE(contains(error_of(kMinimal, {"init.z0=1e12"}), "init.z0 = 1e+12 puts the initial lattice's top"));
+  EXPECT_TRUE(contains(error_of(kMinimal, {"particles.n=300", "box.ly=2147483648"}), "cells of"));
+  EXPECT_EQ(error_of(kMinimal, {"init.spacing=3"}), "") << "a tall but reasonable lattice is fine";
+}
+
+TEST(ConfigErrors, IntervalsGivingAMillionWritesAreRefused) {
+  // Issue #25 item 2: a snapshot every 1e-300 T looped inside one sample; a checkpoint every 1e-12 T never ended.
+  EXPECT_TRUE(contains(error_of(kMinimal, {"output.snapshot_interval=1e-300"}), "output.snapshot_interval = 1e-300 is out of range: allowed 0, ≥ run.sample_interval"));
+  EXPECT_TRUE(contains(error_of(kMinimal, {"run.checkpoint_interval=1e-12"}), "run.checkpoint_interval = 1e-12 is out of range"));
+  EXPECT_TRUE(contains(error_of(kMinimal, {"engine.neighbour_shell=1e-12"}), "engine.neighbour_shell"));
+  EXPECT_EQ(error_of(kMinimal, {"run.checkpoint_interval=0", "output.snapshot_interval=0.05"}), "");
 }

@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <iostream>
 #include <optional>
@@ -23,6 +24,22 @@ inline CLI::Validator finite_positive() {
         return {};
       },
       "FINITE > 0");
+}
+
+/// A number that must be finite and in [lo, hi] (CLI11's Range lets NaN through: issue #25 item 7).
+inline CLI::Validator finite_in(double lo, double hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& s) -> std::string {
+        char* end = nullptr;
+        const double x = std::strtod(s.c_str(), &end);
+        if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(x) || x < lo || x > hi) {
+          char b[96];
+          std::snprintf(b, sizeof b, "allowed a finite number in [%g, %g], got '", lo, hi);
+          return b + s.substr(0, 40) + "'";
+        }
+        return {};
+      },
+      "FINITE in range");
 }
 
 /// Parses argv; returns the exit status when the program should stop now, nothing to go on.

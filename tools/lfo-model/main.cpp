@@ -477,10 +477,10 @@ int main(int argc, char** argv) {
   fit->add_option("--bootstrap-seed", fo.ensemble.bootstrap_seed, "Seed of the bootstrap's resampling (default 1)");
   fit->add_option("--cushion-fractions", fo.ensemble.cushion_fractions,
                   "Fractions f of the cushion edge (physics.md §7.5), the first primary (default 0.5,0.4,0.6)")
-      ->delimiter(',')->check(CLI::Range(0.01, 0.99));
+      ->delimiter(',')->check(lfo::tools::finite_in(0.01, 0.99));
   fit->add_option("--window-fraction", fo.ensemble.fit.window_fraction,
                   "The spectral fit uses the peak region down to this fraction of the maximum (default 0.25)")
-      ->check(CLI::Range(0.01, 0.99));
+      ->check(lfo::tools::finite_in(0.01, 0.99));
   fit->add_flag("--no-spectrum", fo.no_spectrum, "Do not write spectrum.csv");
   fit->add_flag("--no-hydro", fo.no_hydro, "Do not evaluate the hydrodynamic model (omega0_hydro, ratio_hydro_fit) at each ensemble's parameters");
   fit->add_flag("--csv", fo.csv, "Print CSV");

@@ -458,7 +458,11 @@ int main(int argc, char** argv) {
                     "Shards may run at once into one --out");
 
   if (const auto stop = lfo::tools::parse_command_line(app, argc, argv, "lfo-sim")) return *stop;
-  if (so.slurm && sweep->count("--jobs") == 0) so.jobs = 1;  // an array task asks for one CPU unless told
+  if (so.slurm && sweep->count("--jobs") == 0) so.jobs = 1;
+  if (sweep->parsed() && sweep->count("--shard") > 0 && so.shard.empty()) {  // issue #25 item 7: '' ran everything
+    std::cerr << "lfo-sim: error: --shard '': allowed I/N with 0 ≤ I < N, auto or dynamic\n";
+    return kExitBadInput;
+  }  // an array task asks for one CPU unless told
   ro.config_given = run->count("config") > 0, ro.out_given = run->count("--out") > 0, ro.seeds_given = run->count("--seeds") > 0;
   if (check->parsed() && check->count("config") > 0 && config.empty()) {
     std::cerr << "lfo-sim: error: the config file name is empty (omit it for the built-in column)\n";

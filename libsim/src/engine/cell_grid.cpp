@@ -10,7 +10,7 @@
 
 namespace lfo::sim::engine {
 namespace {
-constexpr std::int64_t kMaxCells = 1 << 26;
+constexpr std::int64_t kMaxCells = kMaxGridCells;
 }
 
 void CellGrid::setup(const GridBox& box, double cs, double z0, std::size_t n) {

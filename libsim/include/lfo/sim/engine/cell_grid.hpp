@@ -17,6 +17,10 @@
 
 namespace lfo::sim::engine {
 
+/// The grid's cap: at most 2^26 cells (512 MiB of heads), checked by resolve() for the box and the
+/// initial lattice, and by grow_layers() for a particle that rises above it.
+inline constexpr std::int64_t kMaxGridCells = std::int64_t{1} << 26;
+
 /// The box as the grid sees it: side lengths and which axes are periodic.
 struct GridBox {
   double lx = 0, ly = 0, lz = 0;

@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# Issue #25 (first part): hostile inputs that crashed, hung or were silently accepted now exit 2
+# with one line naming the key, and leave nothing behind: a lattice of spacing 1e10 (it crashed in
+# the engine), a snapshot every 1e-300 T and a box of 2^31 d (they hung ignoring SIGTERM), a
+# checkpoint every 1e-12 T, a FIFO, a folder or /proc/self/mem as CONFIG, two members of one
+# exclusive group as overrides (the later one won), --shard '' (it ran everything),
+# --window-fraction nan (it passed the range check), a damaged sweep.json or one whose run folder
+# is not a string (raw JSON exception, exit 1).
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+SIM=$1
+MODEL=$2
+SRC=$3
+WORK=$4
+fresh "$WORK"; cd "$WORK"
+# expect2 NEEDLE CMD...: exit 2, one line on stderr holding NEEDLE, within 10 s, no folder X left.
+expect2() {
+  local needle=$1; shift
+  local out rc
+  out=$(timeout 10 "$@" 2>&1 >/dev/null); rc=$?
+  [ "$rc" -eq 2 ] || fail "exit $rc (expected 2): $*: $out"
+  [ "$(wc -l <<<"$out")" -eq 1 ] || fail "not one line: $*: $out"
+  grep -qF -- "$needle" <<<"$out" || fail "'$needle' not in: $out ($*)"
+  [ ! -e X ] || fail "a folder was left behind: $*"
+}
+expect2 "init.spacing = 1e+10 puts the initial lattice's top" "$SIM" run --set box.lx=3.0 --set box.ly=3.0 --set particles.n=20 --set init.spacing=1e10 --set run.periods=5 --out X
+expect2 "output.snapshot_interval = 1e-300 is out of range" "$SIM" run --set output.snapshot_interval=1e-300 --set run.periods=5 --out X
+expect2 "run.checkpoint_interval = 1e-12 is out of range" "$SIM" run --set run.checkpoint_interval=1e-12 --set run.periods=5 --out X
+expect2 "engine.neighbour_shell = 1e-12 is out of range" "$SIM" run --set engine.neighbour_shell=1e-12 --set run.periods=5 --out X
+expect2 "cells of" "$SIM" run --set particles.n=300 --set box.ly=2147483648 --set run.periods=5 --out X
+mkfifo fifo.toml
+expect2 "not a config file (not a regular file)" "$SIM" run fifo.toml --out X
+mkdir folder.toml
+expect2 "not a config file (a folder)" "$SIM" check folder.toml
+expect2 "not a config file" "$SIM" check /proc/self/mem
+expect2 "drive.gamma and drive.omega are both set" "$SIM" run --set drive.gamma=25 --set drive.omega=5 --out X
+cat > spec.toml <<'SPEC'
+seeds = [1]
+[set]
+run.periods = 20.0
+drive.gamma = 25.0
+[walk]
+key = "drive.strength"
+values = [100.0, 200.0]
+SPEC
+expect2 "drive.gamma and drive.strength are both set" "$SIM" sweep spec.toml --out X
+expect2 "--shard '': allowed I/N" "$SIM" sweep spec.toml --out X --shard ''
+expect2 "--window-fraction: allowed a finite number in [0.01, 0.99], got 'nan'" "$MODEL" fit nothing --window-fraction nan
+# sweep.json damaged, or with a run folder that is not a string: one line, exit 2, nothing run.
+cat > ok.toml <<'SPEC'
+seeds = [1]
+[set]
+run.periods = 20.0
+run.transient_periods = 5.0
+[grid]
+drive.strength = [100.0]
+SPEC
+"$SIM" sweep ok.toml --out sw --quiet || fail "the small sweep failed"
+cp sw/sweep.json good.json
+printf '{"points": [' > sw/sweep.json
+expect2 "not an lfo sweep manifest (damaged?)" "$SIM" sweep ok.toml --out sw
+/usr/bin/python3 -c "
+import json; m = json.load(open('good.json')); m['points'][0]['runs'][0]['dir'] = 5; json.dump(m, open('sw/sweep.json', 'w'))"
+expect2 "not an lfo sweep manifest (a run without its folder)" "$MODEL" fit sw
+expect2 "not an lfo sweep manifest (a run without its folder)" "$SIM" sweep --status sw
+/usr/bin/python3 -c "
+import json; m = json.load(open('good.json')); m['points'][0]['runs'][0]['dir'] = '../../etc'; json.dump(m, open('sw/sweep.json', 'w'))"
+expect2 "a run folder outside the sweep" "$MODEL" fit sw
+echo "hostile inputs: ok"
