@@ -131,15 +131,20 @@ FolderLock::FolderLock(const fs::path& dir) {
 
 FolderLock::~FolderLock() { ::close(fd_); }
 
-void clear_run_folder(const fs::path& dir) {
-  for (const char* f : {"config.toml", "run.h5", "summary.json", "profile_lab.csv", "profile_floor.csv", "profile_centred.csv",
-                        "checkpoint.bin", "final_state.bin", "spectrum.csv", "spectrum_welch.csv", ".lfo-failed"})
-    fs::remove(dir / f);
-  // Temporary files of an earlier writer that died mid-write (".NAME.PID.tmp", lfo/base/files.hpp).
+void remove_temporary_files(const fs::path& dir) {
+  // ".NAME.PID.tmp" (lfo/base/files.hpp) of a writer that died mid-write: the caller holds the
+  // folder's lock, so no live writer owns them.
   for (const auto& e : fs::directory_iterator(dir)) {
     const std::string n = e.path().filename().string();
     if (e.is_regular_file() && n.size() > 5 && n.front() == '.' && n.ends_with(".tmp")) fs::remove(e.path());
   }
+}
+
+void clear_run_folder(const fs::path& dir) {
+  for (const char* f : {"config.toml", "run.h5", "summary.json", "profile_lab.csv", "profile_floor.csv", "profile_centred.csv",
+                        "checkpoint.bin", "final_state.bin", "spectrum.csv", "spectrum_welch.csv", ".lfo-failed"})
+    fs::remove(dir / f);
+  remove_temporary_files(dir);
   if (fs::is_directory(dir / "snapshots"))
     for (const auto& e : fs::directory_iterator(dir / "snapshots"))
       if (e.path().extension() == ".vtk") fs::remove(e.path());

@@ -252,6 +252,8 @@ std::unique_ptr<Job> resume_job(const fs::path& d, std::unique_ptr<FolderLock> l
   if (!job->resume) {
     clear_run_folder(d);  // partial files of a run that never checkpointed
     lfo::sim::io::write_file_atomic(d / "config.toml", job->config_toml);
+  } else {
+    remove_temporary_files(d);
   }
   return job;
 }

@@ -1,5 +1,9 @@
 #include "lfo/run/sweep.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
@@ -120,6 +124,21 @@ void check_sweep_folder(const SweepSpec& spec, const fs::path& root, bool force)
   }
 }
 
+void claim_sweep_folder(const SweepSpec& spec, const fs::path& root, bool force) {
+  if (fs::exists(root) && !fs::is_directory(root)) throw BadInput("--out '" + root.string() + "' exists and is not a folder");
+  fs::create_directories(root);
+  const fs::path lock = root / ".lfo-sweep-lock";
+  const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error(lock.string() + ": cannot open the sweep folder's lock file");
+  struct Close {
+    int fd;
+    ~Close() { ::close(fd); }
+  } close_it{fd};
+  if (::flock(fd, LOCK_EX) != 0) throw std::runtime_error(lock.string() + ": cannot lock the sweep folder");
+  check_sweep_folder(spec, root, force);
+  write_manifest(root, spec);
+}
+
 SweepPlan plan_sweep(const SweepSpec& spec, const std::vector<SweepRun>& runs, const fs::path& root, const Shard& shard, bool force) {
   check_sweep_folder(spec, root, force);
   fs::create_directories(root);
@@ -152,9 +171,11 @@ SweepPlan plan_sweep(const SweepSpec& spec, const std::vector<SweepRun>& runs, c
       ss << in.rdbuf();
       const bool same = ss.str() == toml;
       if (!same && !force) throw BadInput("'" + d.string() + "' holds a run of another config (the base config changed?): --force redoes it");
-      if (same && finished_run(d)) {
+      // A finished step's final_state.bin serves the next; a step that lost it runs again
+      // (issue #25 item 6: it counted as finished, and the next step failed for want of it).
+      if (same && finished_run(d) && (r.point->walk_step < 0 || fs::exists(d / "final_state.bin"))) {
         ++plan.skipped;
-        continue;  // a finished step's final_state.bin serves the next
+        continue;
       }
       if (same) {
         add(resume_job(d));  // from its checkpoint, or afresh when it never wrote one
@@ -191,7 +212,7 @@ std::string read_text(const fs::path& f) {
 
 DynamicSweep run_sweep_dynamic(const SweepSpec& spec, const std::vector<SweepRun>& runs, const fs::path& root, int threads, bool force,
                                std::atomic<bool>& stop, const RunEventFn& on_event, const ProgressFn& progress) {
-  check_sweep_folder(spec, root, force);
+  claim_sweep_folder(spec, root, force);
   // A run of another config is refused before anything runs (as plan_sweep does).
   if (!force)
     for (const SweepRun& r : runs)
@@ -240,7 +261,7 @@ DynamicSweep run_sweep_dynamic(const SweepSpec& spec, const std::vector<SweepRun
         }
         held = nullptr;
         const bool same = fs::exists(d / "config.toml") && read_text(d / "config.toml") == lfo::sim::to_toml(r->params);
-        if (!dirty && same && finished_run(d)) {
+        if (!dirty && same && finished_run(d) && (r->point->walk_step < 0 || fs::exists(d / "final_state.bin"))) {
           held = std::move(lock);
           note(RunEvent::Kind::skipped_finished, *r);
           std::lock_guard<std::mutex> g(mu);

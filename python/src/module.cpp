@@ -394,9 +394,6 @@ PYBIND11_MODULE(_lfo, m) {
         if (root.empty()) throw py::value_error("out: the sweep's folder name is empty");
         if (jobs < 1) throw py::value_error("jobs: allowed an integer ≥ 1, got " + std::to_string(jobs));
         const std::vector<lfo::run::SweepRun> runs = lfo::run::resolve_sweep(*s.spec, root);
-        lfo::run::check_sweep_folder(*s.spec, root, force);
-        fs::create_directories(root);
-        lfo::run::write_manifest(root, *s.spec);
         std::atomic<bool> stop{false};
         std::optional<py::error_already_set> pending;
         std::vector<std::pair<std::string, std::string>> log;  // (dir, event): gathered on the workers, returned
@@ -431,8 +428,8 @@ PYBIND11_MODULE(_lfo, m) {
         const std::vector<lfo::run::SweepRun> runs = lfo::run::resolve_sweep(*s.spec, root);
         auto p = std::make_unique<SweepPlan>();
         p->spec = s.spec, p->root = root;
+        lfo::run::claim_sweep_folder(*s.spec, root, force);
         p->plan = lfo::run::plan_sweep(*s.spec, runs, root, sh, force);
-        lfo::run::write_manifest(root, *s.spec);
         return p;
       }, py::arg("out"), py::arg("shard") = "", py::arg("force") = false);
 

@@ -5,7 +5,9 @@
 # checkpoint every 1e-12 T, a FIFO, a folder or /proc/self/mem as CONFIG, two members of one
 # exclusive group as overrides (the later one won), --shard '' (it ran everything),
 # --window-fraction nan (it passed the range check), a damaged sweep.json or one whose run folder
-# is not a string (raw JSON exception, exit 1).
+# is not a string (raw JSON exception, exit 1); and what mixed or was left behind: two specs
+# started into one folder at once, a dead writer's temporary file after a resume, a walk step that
+# lost its final state.
 . "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 SIM=$1
 MODEL=$2
@@ -65,4 +67,38 @@ expect2 "not an lfo sweep manifest (a run without its folder)" "$SIM" sweep --st
 /usr/bin/python3 -c "
 import json; m = json.load(open('good.json')); m['points'][0]['runs'][0]['dir'] = '../../etc'; json.dump(m, open('sw/sweep.json', 'w'))"
 expect2 "a run folder outside the sweep" "$MODEL" fit sw
+# Two specs sharded into one folder at once: one claims it, the other is refused (they mixed).
+sed 's/100.0/200.0/' ok.toml > other.toml
+"$SIM" sweep ok.toml --out mix --shard 0/2 --quiet 2> mixa.txt & a=$!
+"$SIM" sweep other.toml --out mix --shard 1/2 --quiet 2> mixb.txt & b=$!
+wait "$a"; ra=$?; wait "$b"; rb=$?
+[ "$((ra + rb))" -eq 2 ] && { [ "$ra" -eq 2 ] || [ "$rb" -eq 2 ]; } || fail "two specs into one folder: exits $ra and $rb (one 0, one 2): $(cat mixa.txt mixb.txt)"
+cat mixa.txt mixb.txt | grep -q "holds a sweep of another spec" || fail "the refused one does not say why: $(cat mixa.txt mixb.txt)"
+# A dead writer's temporary file is gone after a successful resume.
+"$SIM" run --out tmpf --set run.periods=20000 --set run.transient_periods=5 --quiet & p=$!
+for _ in $(seq 100); do [ -f tmpf/checkpoint.bin ] && break; sleep 0.05; done
+sleep 0.3; kill -KILL "$p"; wait "$p" 2>/dev/null
+[ -f tmpf/checkpoint.bin ] || "$SIM" run --out tmpf --set run.periods=20000 --set run.transient_periods=5 --set run.checkpoint_interval=0 --quiet --force 2>/dev/null
+printf 'partial' > tmpf/.run.h5.99999.tmp
+timeout 60 "$SIM" resume tmpf --quiet 2>/dev/null & p=$!
+sleep 0.5; kill -TERM "$p"; wait "$p"
+[ ! -e tmpf/.run.h5.99999.tmp ] || fail "a dead writer's temporary file survived the resume"
+# A walk whose finished middle step lost its final state: the sweep re-runs that step (it counted
+# as finished, and the next step failed with exit 2 leaving a folder behind).
+cat > walk.toml <<'SPEC'
+seeds = [1]
+[set]
+run.periods = 20.0
+run.transient_periods = 5.0
+[walk]
+key = "drive.strength"
+values = [100.0, 200.0, 300.0]
+direction = "up"
+SPEC
+"$SIM" sweep walk.toml --out w --quiet || fail "the walk failed"
+cp w/walk-002-up_strength-300.0/seed-0001/final_state.bin last.bin
+rm w/walk-001-up_strength-200.0/seed-0001/final_state.bin
+"$SIM" sweep walk.toml --out w --quiet || fail "the walk with a lost final state did not run again"
+[ -f w/walk-001-up_strength-200.0/seed-0001/final_state.bin ] || fail "the step that lost its final state was not redone"
+cmp last.bin w/walk-002-up_strength-300.0/seed-0001/final_state.bin || fail "the redone walk differs from the first"
 echo "hostile inputs: ok"

@@ -270,9 +270,6 @@ int sweep_dynamic(const SweepOptions& o, const lfo::run::SweepSpec& spec, const 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   const fs::path root(o.out);
-  lfo::run::check_sweep_folder(spec, root, o.force);
-  fs::create_directories(root);
-  lfo::run::write_manifest(root, spec);
   const char* host = std::getenv("SLURMD_NODENAME");
   if (!o.quiet)
     std::cerr << "lfo-sim: sweep " << o.spec << ": " << runs.size() << " runs, claimed dynamically by " << o.jobs << " job(s) of this process"
@@ -381,8 +378,8 @@ int cmd_sweep(const SweepOptions& o) {
   if (o.slurm) return sweep_slurm(o, runs);
   if (o.dry_run) return sweep_estimate(o, spec, runs);
   if (dynamic) return sweep_dynamic(o, spec, runs);
+  lfo::run::claim_sweep_folder(spec, root, o.force);
   lfo::run::SweepPlan plan = lfo::run::plan_sweep(spec, runs, root, shard, o.force);
-  lfo::run::write_manifest(root, spec);
   if (!o.quiet)
     std::cerr << "lfo-sim: sweep " << o.spec << ": " << plan.runs << " runs"
               << (shard.count > 1 ? ", shard " + std::to_string(shard.index) + "/" + std::to_string(shard.count) + " takes " +

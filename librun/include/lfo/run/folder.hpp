@@ -70,6 +70,11 @@ class FolderLock {
   int fd_ = -1;
 };
 
+/// Removes the temporary files (".NAME.PID.tmp") a writer that died mid-write left in `dir`; the
+/// caller holds the folder's lock (issue #25 item 6: they survived a resume, taking the space
+/// a nearly full disk needed).
+void remove_temporary_files(const std::filesystem::path& dir);
+
 /// Removes the files a run owns (and the temporary files of a writer that died mid-write, and
 /// snapshots/*.vtk): --force clears exactly these before a new run; nothing else in DIR is touched.
 void clear_run_folder(const std::filesystem::path& dir);

@@ -63,6 +63,12 @@ SweepPlan plan_sweep(const SweepSpec& spec, const std::vector<SweepRun>& runs, c
 /// Refuses `root` if it holds a sweep of another spec (unless `force`) or is not a folder.
 void check_sweep_folder(const SweepSpec& spec, const std::filesystem::path& root, bool force);
 
+/// check_sweep_folder and the first write_manifest as one step, under the sweep folder's own lock
+/// (root/.lfo-sweep-lock, held for those milliseconds): of two processes starting sweeps of two
+/// specs into one folder at once, one writes its manifest and the other is refused (issue #25
+/// item 5: both ran, and the folder mixed them). The folder is made if missing.
+void claim_sweep_folder(const SweepSpec& spec, const std::filesystem::path& root, bool force);
+
 /// Dynamic shards (`lfo-sim sweep --shard dynamic`; a SLURM array's tasks): any number of
 /// processes share one sweep folder by claiming work as they go. Each worker takes the sweep's
 /// chains in seed-major order (a chain: one run, or a walk's steps of one grid point and seed)
