@@ -1,6 +1,10 @@
 #include "lfo/run/slurm.hpp"
 
+#include <sys/wait.h>
+
+#include <cstdio>
 #include <sstream>
+#include <stdexcept>
 
 #include "lfo/run/folder.hpp"
 #include "lfo/sim/io/files.hpp"
@@ -20,6 +24,40 @@ std::string shell_quote(const std::string& s) {
 }  // namespace
 
 std::string_view slurm_array_template() { return kSlurmArrayTemplate; }
+
+std::string shell_line(const std::vector<std::string>& argv) {
+  std::string out;
+  for (const auto& a : argv) {
+    const bool plain = !a.empty() && a.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789-_=./:,%@+") == std::string::npos;
+    out += (out.empty() ? "" : " ") + (plain ? a : shell_quote(a));
+  }
+  return out;
+}
+
+namespace {
+/// Runs a shell line; its stdout (trailing newline cut) and exit status.
+std::pair<std::string, int> run_shell(const std::string& line) {
+  std::FILE* f = ::popen(line.c_str(), "r");
+  if (!f) return {"", -1};
+  std::string out;
+  char buf[256];
+  while (std::fgets(buf, sizeof buf, f)) out += buf;
+  const int st = ::pclose(f);
+  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
+  return {out, WIFEXITED(st) ? WEXITSTATUS(st) : -1};
+}
+}  // namespace
+
+std::pair<std::string, std::string> submit_slurm_jobs(const SlurmJobs& j) {
+  const auto [array_id, rc] = run_shell(shell_line(j.array_command));
+  if (rc != 0 || array_id.empty()) throw std::runtime_error("sbatch of the array job failed (exit " + std::to_string(rc) + "): " + shell_line(j.array_command));
+  std::vector<std::string> gather = j.gather_command;
+  for (auto& a : gather)
+    if (a == "--dependency=afterok:AFTEROK_JOBID") a = "--dependency=afterok:" + array_id.substr(0, array_id.find(';'));
+  const auto [gather_id, rc2] = run_shell(shell_line(gather));
+  if (rc2 != 0 || gather_id.empty()) throw std::runtime_error("sbatch of the gather job failed (exit " + std::to_string(rc2) + "): " + shell_line(gather));
+  return {array_id, gather_id};
+}
 
 std::string slurm_array_script(const fs::path& spec, const fs::path& out, const fs::path& lfo_sim) {
   const std::string t(kSlurmArrayTemplate);

@@ -9,7 +9,6 @@
 #include <charconv>
 #include <cmath>
 #include <csignal>
-#include <sys/wait.h>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -316,30 +315,6 @@ int sweep_status(const SweepOptions& o) {
   return kExitOk;
 }
 
-/// A command line for a shell: each word single-quoted where it needs it.
-std::string shell_line(const std::vector<std::string>& argv) {
-  std::string out;
-  for (const auto& a : argv) {
-    const bool plain = !a.empty() && a.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789-_=./:,%@+") == std::string::npos;
-    std::string q = "'";
-    for (char c : a) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    out += (out.empty() ? "" : " ") + (plain ? a : q + "'");
-  }
-  return out;
-}
-
-/// Runs a command line through the shell; returns its stdout (trailing newline cut) and exit status.
-std::pair<std::string, int> run_shell(const std::string& line) {
-  std::FILE* f = ::popen(line.c_str(), "r");
-  if (!f) return {"", -1};
-  std::string out;
-  char buf[256];
-  while (std::fgets(buf, sizeof buf, f)) out += buf;
-  const int st = ::pclose(f);
-  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
-  return {out, WIFEXITED(st) ? WEXITSTATUS(st) : -1};
-}
-
 /// --slurm: the array job and its gather job written into DIR/slurm/ and (without --dry-run) submitted.
 int sweep_slurm(const SweepOptions& o, const std::vector<lfo::run::SweepRun>& runs) {
   const fs::path self = fs::read_symlink("/proc/self/exe");
@@ -349,16 +324,10 @@ int sweep_slurm(const SweepOptions& o, const std::vector<lfo::run::SweepRun>& ru
   const lfo::run::SlurmJobs j = lfo::run::write_slurm_jobs(o.spec, o.out, self, model, tasks, o.jobs, o.sbatch);
   std::cout << "lfo-sim: wrote " << j.array_script.string() << " and " << j.gather_script.string() << "\n";
   if (o.dry_run) {
-    std::cout << shell_line(j.array_command) << "\n" << shell_line(j.gather_command) << "   # AFTEROK_JOBID: the array's job id\n";
+    std::cout << lfo::run::shell_line(j.array_command) << "\n" << lfo::run::shell_line(j.gather_command) << "   # AFTEROK_JOBID: the array's job id\n";
     return kExitOk;
   }
-  const auto [array_id, rc] = run_shell(shell_line(j.array_command));
-  if (rc != 0 || array_id.empty()) throw std::runtime_error("sbatch of the array job failed (exit " + std::to_string(rc) + "): " + shell_line(j.array_command));
-  std::vector<std::string> gather = j.gather_command;
-  for (auto& a : gather)
-    if (a == "--dependency=afterok:AFTEROK_JOBID") a = "--dependency=afterok:" + array_id.substr(0, array_id.find(';'));
-  const auto [gather_id, rc2] = run_shell(shell_line(gather));
-  if (rc2 != 0 || gather_id.empty()) throw std::runtime_error("sbatch of the gather job failed (exit " + std::to_string(rc2) + "): " + shell_line(gather));
+  const auto [array_id, gather_id] = lfo::run::submit_slurm_jobs(j);
   std::cout << "lfo-sim: submitted array job " << array_id << " (" << tasks << " tasks) and gather job " << gather_id
             << " (afterok: " << (fs::absolute(o.out) / "fit.csv").string() << "); lfo-sim sweep --status " << o.out << " follows it\n";
   return kExitOk;

@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace lfo::run {
@@ -25,6 +26,13 @@ std::string slurm_gather_script(const std::filesystem::path& out, const std::fil
 /// blanks) on both. BadInput for tasks < 1 or cpus < 1.
 SlurmJobs write_slurm_jobs(const std::filesystem::path& spec, const std::filesystem::path& out, const std::filesystem::path& lfo_sim,
                            const std::filesystem::path& lfo_model, int tasks, int cpus, const std::string& extra);
+
+/// Submits the array job, then the gather job afterok it (sbatch on PATH); returns their job ids.
+/// std::runtime_error naming the command when sbatch fails.
+std::pair<std::string, std::string> submit_slurm_jobs(const SlurmJobs& jobs);
+
+/// argv as one shell line, each word single-quoted where it needs it.
+std::string shell_line(const std::vector<std::string>& argv);
 
 /// The template itself (data/slurm/sweep-array.sbatch).
 std::string_view slurm_array_template();
