@@ -205,7 +205,7 @@ SweepSpec read_sweep_spec(const std::filesystem::path& file) {
     std::vector<double> vals;
     for (const toml::node& e : *a) {
       if (!e.is_number()) fail(s, "[walk] values: allowed numbers");
-      vals.push_back(e.value<double>().value());
+      vals.push_back(e.is_integer() ? static_cast<double>(e.as_integer()->get()) : e.value<double>().value_or(0.0));
     }
     std::sort(vals.begin(), vals.end());
     if (std::adjacent_find(vals.begin(), vals.end()) != vals.end()) fail(s, "[walk] values: a value is given twice");

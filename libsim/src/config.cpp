@@ -42,6 +42,14 @@ constexpr std::array<std::array<std::string_view, 3>, 4> kExclusive = {{
     {"run.transient_periods", "run.transient", ""},
 }};
 
+/// A TOML number as a double: an integer beyond 2^53 too (toml++ gives no lossy conversion, and
+/// .value() then threw "bad optional access", exit 1: issue #25 item 7); it is then range-checked
+/// as any number.
+double as_double(const toml::node& n) {
+  if (const auto* i = n.as_integer()) return static_cast<double>(i->get());
+  return n.value<double>().value_or(std::numeric_limits<double>::quiet_NaN());
+}
+
 /// A message fragment on one line: control characters shown as escapes (toml++ quotes the
 /// offending character, which may be a line break), at most 200 characters.
 std::string one_line(const std::string& s) {
@@ -233,7 +241,7 @@ class Reader {
       return def;
     }
     if (!n->is_number()) fail(std::string(full) + " must be a number, got " + show(*n));
-    const double x = n->value<double>().value();
+    const double x = as_double(*n);
     const bool ok = !std::isnan(x) && (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
     if (!ok) fail(std::string(full) + " = " + show(*n) + " is out of range: allowed " + range(lo, hi, lo_open, hi_open));
     return x;
@@ -252,7 +260,7 @@ class Reader {
     std::vector<double> out;
     for (const toml::node& e : *arr) {
       if (!e.is_number()) fail(std::string(full) + " must hold numbers only, got " + show(e));
-      const double x = e.value<double>().value();
+      const double x = as_double(e);
       if (std::isnan(x) || (lo_open ? x <= lo : x < lo) || x >= hi)
         fail(std::string(full) + " entry " + show(e) + " is out of range: allowed " + range(lo, hi, lo_open, true));
       out.push_back(x);

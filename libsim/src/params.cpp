@@ -203,7 +203,10 @@ void resolve(Params& p) {
   const double ram = physical_memory_bytes();
   if (ram > 0 && d.memory_bytes > 0.8 * ram) {
     const double series = 3.0 * per_sample * samples, engine = 512.0 * static_cast<double>(d.n);
-    const std::string key = phase_bytes > std::max(series, engine) ? std::string("output.phase_window")
+    // The phase windows' rows grow with the stroke 2A: a huge amplitude is named, not the window.
+    const double stroke = p.drive.shape == DriveShape::none ? 0.0 : 2.0 * p.drive.amplitude;
+    const bool by_stroke = stroke > static_cast<double>(d.n) / (p.box.lx * p.box.ly) / 0.3 + 30.0;
+    const std::string key = phase_bytes > std::max(series, engine) ? std::string(by_stroke ? "drive.amplitude" : "output.phase_window")
                             : engine > series ? std::string(p.particles.n_from_filling ? "particles.filling" : "particles.n")
                                               : std::string(window_key) + " / run.sample_interval";
     fail(key + ": the run needs ≈ " + gib(d.memory_bytes) + " GiB (N = " + std::to_string(d.n) + ", " + num(samples) +

@@ -34,6 +34,7 @@ expect2 "not a config file (not a regular file)" "$SIM" run fifo.toml --out X
 mkdir folder.toml
 expect2 "not a config file (a folder)" "$SIM" check folder.toml
 expect2 "not a config file" "$SIM" check /proc/self/mem
+expect2 "drive.amplitude: the run needs" "$SIM" check --set drive.amplitude=9007199254740993   # > 2^53: it was exit 1, "bad optional access"
 expect2 "drive.gamma and drive.omega are both set" "$SIM" run --set drive.gamma=25 --set drive.omega=5 --out X
 cat > spec.toml <<'SPEC'
 seeds = [1]
