@@ -108,6 +108,27 @@ std::vector<SweepRun> resolve_sweep(const SweepSpec& spec, const fs::path& root)
   return order;
 }
 
+namespace {
+std::string read_text(const fs::path& f) {
+  std::ifstream in(f, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// Whether run folder `d` holds a run of exactly `r`'s config (config.toml's bytes).
+bool holds_config(const fs::path& d, const SweepRun& r) {
+  return fs::exists(d / "config.toml") && read_text(d / "config.toml") == lfo::sim::to_toml(r.params);
+}
+
+/// A sweep's run is done when its folder has finished and, for a walk step, still holds the
+/// final_state.bin the next step starts from (issue #25 item 6: a step that lost it counted as
+/// finished, and the next step failed for want of it).
+bool sweep_run_done(const fs::path& d, const SweepRun& r) {
+  return finished_run(d) && (r.point->walk_step < 0 || fs::exists(d / "final_state.bin"));
+}
+}  // namespace
+
 void check_sweep_folder(const SweepSpec& spec, const fs::path& root, bool force) {
   if (fs::exists(root / "sweep.json")) {
     std::ifstream in(root / "sweep.json");
@@ -164,16 +185,10 @@ SweepPlan plan_sweep(const SweepSpec& spec, const std::vector<SweepRun>& runs, c
       add(fresh_job(d, r.params));
       continue;
     }
-    const std::string toml = lfo::sim::to_toml(r.params);
     if (fs::exists(d / "config.toml")) {
-      std::ifstream in(d / "config.toml");
-      std::stringstream ss;
-      ss << in.rdbuf();
-      const bool same = ss.str() == toml;
+      const bool same = holds_config(d, r);
       if (!same && !force) throw BadInput("'" + d.string() + "' holds a run of another config (the base config changed?): --force redoes it");
-      // A finished step's final_state.bin serves the next; a step that lost it runs again
-      // (issue #25 item 6: it counted as finished, and the next step failed for want of it).
-      if (same && finished_run(d) && (r.point->walk_step < 0 || fs::exists(d / "final_state.bin"))) {
+      if (same && sweep_run_done(d, r)) {
         ++plan.skipped;
         continue;
       }
@@ -201,14 +216,6 @@ std::string_view to_string(RunEvent::Kind k) {
   return "?";
 }
 
-namespace {
-std::string read_text(const fs::path& f) {
-  std::ifstream in(f, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-}  // namespace
 
 DynamicSweep run_sweep_dynamic(const SweepSpec& spec, const std::vector<SweepRun>& runs, const fs::path& root, int threads, bool force,
                                std::atomic<bool>& stop, const RunEventFn& on_event, const ProgressFn& progress) {
@@ -216,7 +223,7 @@ DynamicSweep run_sweep_dynamic(const SweepSpec& spec, const std::vector<SweepRun
   // A run of another config is refused before anything runs (as plan_sweep does).
   if (!force)
     for (const SweepRun& r : runs)
-      if (fs::exists(root / r.dir / "config.toml") && read_text(root / r.dir / "config.toml") != lfo::sim::to_toml(r.params))
+      if (fs::exists(root / r.dir / "config.toml") && !holds_config(root / r.dir, r))
         throw BadInput("'" + (root / r.dir).string() + "' holds a run of another config (the base config changed?): --force redoes it");
   fs::create_directories(root);
   // The chains in seed-major order of their first run.
@@ -260,8 +267,8 @@ DynamicSweep run_sweep_dynamic(const SweepSpec& spec, const std::vector<SweepRun
           break;
         }
         held = nullptr;
-        const bool same = fs::exists(d / "config.toml") && read_text(d / "config.toml") == lfo::sim::to_toml(r->params);
-        if (!dirty && same && finished_run(d) && (r->point->walk_step < 0 || fs::exists(d / "final_state.bin"))) {
+        const bool same = holds_config(d, *r);
+        if (!dirty && same && sweep_run_done(d, *r)) {
           held = std::move(lock);
           note(RunEvent::Kind::skipped_finished, *r);
           std::lock_guard<std::mutex> g(mu);

@@ -287,6 +287,14 @@ def _seeds(seeds):
     return out
 
 
+def _jobs(jobs, none_is_cores=True):
+    """``jobs``: an integer ≥ 1, or None for the cores this process may use (where allowed)."""
+    jobs = _cores() if jobs is None and none_is_cores else jobs
+    if not isinstance(jobs, int) or isinstance(jobs, bool) or jobs < 1:
+        raise ValueError(f"jobs: allowed an integer ≥ 1, got {jobs!r}")
+    return jobs
+
+
 def _cores():
     return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1))
 
@@ -313,8 +321,7 @@ def run(config=None, out=None, *, seeds=None, jobs=1, force=False, progress="aut
     if out is None:
         out = "column-run"
     out = _path(out, "out")
-    if not isinstance(jobs, int) or isinstance(jobs, bool) or jobs < 1:
-        raise ValueError(f"jobs: allowed an integer ≥ 1, got {jobs!r}")
+    jobs = _jobs(jobs, none_is_cores=False)
     s = _seeds(seeds)
     return _with_progress(progress, f"lfo run {out}", lambda cb: _lfo.run(cfg._p, out, s, jobs, bool(force), cb))
 
@@ -325,9 +332,7 @@ def resume(dir, *, jobs=None, progress="auto"):
     Returns the summaries of the runs it finished (a list). :class:`InputError` for a finished run
     or a folder that is neither a run nor an ensemble."""
     dir = _path(dir, "resume")
-    jobs = _cores() if jobs is None else jobs
-    if not isinstance(jobs, int) or isinstance(jobs, bool) or jobs < 1:
-        raise ValueError(f"jobs: allowed an integer ≥ 1, got {jobs!r}")
+    jobs = _jobs(jobs)
     return _with_progress(progress, f"lfo resume {dir}", lambda cb: _lfo.resume(dir, jobs, cb))
 
 
@@ -360,9 +365,7 @@ class SweepPlan:
         order, one chain per grid point and seed), rewriting sweep.json before and after. Ctrl-C
         checkpoints them (KeyboardInterrupt); planning the sweep again continues. Returns the
         summaries of the runs it finished."""
-        jobs = _cores() if jobs is None else jobs
-        if not isinstance(jobs, int) or isinstance(jobs, bool) or jobs < 1:
-            raise ValueError(f"jobs: allowed an integer ≥ 1, got {jobs!r}")
+        jobs = _jobs(jobs)
         return _with_progress(progress, f"lfo sweep {self.out}", lambda cb: self._plan.run(jobs, cb))
 
     def release(self):
@@ -413,7 +416,7 @@ class Sweep:
         others (returns {"ran", "finished", "skipped_finished", "skipped_locked", "status", "log"};
         status 75: interrupted, resumable)."""
         if shard == "dynamic":
-            jobs = _cores() if jobs is None else jobs
+            jobs = _jobs(jobs)
             return _with_progress(progress, f"lfo sweep {out}", lambda cb: self._spec.run_dynamic(_path(out, "out"), jobs, bool(force), cb))
         return self.plan(out, shard=shard, force=force).run(jobs=jobs, progress=progress)
 

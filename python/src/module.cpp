@@ -77,6 +77,33 @@ py::dict progress_dict(const lfo::run::Progress& p) {
   return d;
 }
 
+/// The caller's-thread side of a run with the GIL released (lfo::run's progress callback): with
+/// the GIL taken for the moment, Python's signal handlers run and `progress(dict)` is called; an
+/// exception from either (Ctrl-C's KeyboardInterrupt) sets `stop` and is kept to be raised once
+/// the runs have checkpointed and returned.
+struct PythonPoll {
+  const py::object& progress;
+  std::atomic<bool>& stop;
+  std::optional<py::error_already_set> pending;
+
+  lfo::run::ProgressFn callback() {
+    return [this](const lfo::run::Progress& p) {
+      py::gil_scoped_acquire gil;
+      if (pending) return;
+      try {
+        if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+        if (!progress.is_none()) progress(progress_dict(p));
+      } catch (py::error_already_set& e) {
+        pending.emplace(std::move(e));
+        stop = true;
+      }
+    };
+  }
+  void rethrow() {
+    if (pending) throw std::move(*pending);
+  }
+};
+
 /// Runs the jobs with the GIL released. Every 0.1 s, on this (the caller's) thread: Python's
 /// signal handlers run (Ctrl-C: the jobs checkpoint and stop, then KeyboardInterrupt is raised)
 /// and `progress(dict)` is called. A job that failed raises lfo.RunError (lfo.CheckpointError for
@@ -85,25 +112,12 @@ py::dict progress_dict(const lfo::run::Progress& p) {
 py::list run_jobs(lfo::run::Jobs& jobs, int threads, const py::object& progress, const std::vector<std::size_t>& chain_of = {}) {
   if (threads < 1) throw py::value_error("jobs: allowed an integer ≥ 1, got " + std::to_string(threads));
   std::atomic<bool> stop{false};
-  std::optional<py::error_already_set> pending;
+  PythonPoll poll{progress, stop, std::nullopt};
   {
     py::gil_scoped_release nogil;
-    lfo::run::run_jobs(
-        jobs, threads, stop,
-        [&](const lfo::run::Progress& p) {
-          py::gil_scoped_acquire gil;
-          if (pending) return;
-          try {
-            if (PyErr_CheckSignals() != 0) throw py::error_already_set();
-            if (!progress.is_none()) progress(progress_dict(p));
-          } catch (py::error_already_set& e) {
-            pending.emplace(std::move(e));
-            stop = true;
-          }
-        },
-        chain_of, 0.1);
+    lfo::run::run_jobs(jobs, threads, stop, poll.callback(), chain_of, 0.1);
   }
-  if (pending) throw std::move(*pending);
+  poll.rethrow();
   py::list out;
   for (const auto& j : jobs) {
     if (j->result() == lfo::run::Outcome::finished) {
@@ -395,28 +409,18 @@ PYBIND11_MODULE(_lfo, m) {
         if (jobs < 1) throw py::value_error("jobs: allowed an integer ≥ 1, got " + std::to_string(jobs));
         const std::vector<lfo::run::SweepRun> runs = lfo::run::resolve_sweep(*s.spec, root);
         std::atomic<bool> stop{false};
-        std::optional<py::error_already_set> pending;
-        std::vector<std::pair<std::string, std::string>> log;  // (dir, event): gathered on the workers, returned
+        PythonPoll poll{progress, stop, std::nullopt};
+        std::vector<std::pair<std::string, std::string>> log;  // (dir, event): gathered on the workers (one at a time), returned
         lfo::run::DynamicSweep r;
         {
           py::gil_scoped_release nogil;
           r = lfo::run::run_sweep_dynamic(
               *s.spec, runs, root, jobs, force, stop,
               [&](const lfo::run::RunEvent& e) { log.emplace_back(e.dir.string(), std::string(lfo::run::to_string(e.kind))); },
-              [&](const lfo::run::Progress& p) {
-                py::gil_scoped_acquire gil;
-                if (pending) return;
-                try {
-                  if (PyErr_CheckSignals() != 0) throw py::error_already_set();
-                  if (!progress.is_none()) progress(progress_dict(p));
-                } catch (py::error_already_set& e) {
-                  pending.emplace(std::move(e));
-                  stop = true;
-                }
-              });
+              poll.callback());
         }
         lfo::run::write_manifest(root, *s.spec);
-        if (pending) throw std::move(*pending);
+        poll.rethrow();
         py::dict d;
         d["runs"] = r.runs, d["ran"] = r.ran, d["finished"] = r.finished, d["skipped_finished"] = r.skipped_finished;
         d["skipped_locked"] = r.skipped_locked, d["status"] = r.status, d["log"] = log;
