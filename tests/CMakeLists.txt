@@ -115,6 +115,7 @@ lfo_add_test(test_sim_collide SOURCES sim/test_collide.cpp LIBS lfo::sim)
 lfo_add_test(test_sim_cell_grid SOURCES sim/test_cell_grid.cpp LIBS lfo::sim)
 lfo_add_test(test_sim_engine SOURCES sim/test_engine.cpp LIBS lfo::sim)
 lfo_add_test(test_sim_observe SOURCES sim/test_observe.cpp LIBS lfo::sim HDF5::HDF5)
+lfo_add_test(test_sim_forged_state SOURCES sim/test_forged_state.cpp LIBS lfo::sim)
 lfo_add_test(test_sim_riding SOURCES sim/test_riding.cpp LIBS lfo::sim)
 
 # Long physics validations (validation.md T4–T11): ctest -L validation; docs/validation.md.

@@ -6,6 +6,7 @@
 #include <string>
 #include <limits>
 #include <numbers>
+#include <utility>
 #include <unistd.h>
 
 #include "lfo/sim/errors.hpp"
@@ -51,6 +52,19 @@ double omega_from(const DriveParams& d, double g) {
       return std::sqrt(d.frequency_value * g / d.amplitude);
   }
   return 0.0;
+}
+
+/// One layer of the engine's cell grid over p's box: its cells and their edge [d].
+struct GridLayer {
+  double cells = 0, edge = 0;
+};
+GridLayer grid_layer(const Params& p) {
+  const double shell = p.engine.neighbour_shell;
+  const double cs = p.engine.neighbours == NeighbourSearch::lists ? std::max(p.engine.cell_size, 1.0 + shell) : p.engine.cell_size;
+  auto across = [&](double l, bool periodic) { return std::max(1.0, std::floor((periodic ? l : l - 1.0) / cs)); };
+  return {across(p.box.lx, p.box.x == SideBoundary::periodic) * across(p.box.ly, p.box.y == SideBoundary::periodic) *
+              (p.box.z == ZBoundary::periodic ? std::max(1.0, std::floor(p.box.lz / cs)) : 1.0),
+          cs};
 }
 
 }  // namespace
@@ -117,6 +131,17 @@ void resolve(Params& p) {
     d.max_wall_acceleration = drive.max_acceleration();
   }
   p.drive.omega = d.omega;
+  // The TC window (physics.md §5) must be short against the drive's period and a fall: the
+  // resting-contact guard kicks a resting ball to (g + α) t_c/4 (collide.hpp), which for
+  // t_c ~ T gives the column energy without bound (issue #25 item 7: t_c = 1e6 took the
+  // energy from 114 to 4e16 within a period and then crawled).
+  if (g > 0 || p.drive.shape != DriveShape::none) {
+    const double limit = 0.01 * (p.drive.shape == DriveShape::none ? 1.0 : std::min(d.period, 1.0));
+    for (const auto& [key, tc] : {std::pair{"collision.tc", p.collision.t_c}, std::pair{"wall_collision.tc", p.wall_collision.t_c}})
+      if (!(tc <= limit))
+        fail(std::string(key) + " = " + num(tc) + ": allowed 0 ≤ t_c ≤ 0.01 min(T, t_g) = " + num(limit) +
+             " t_g (the TC window must be short against the drive's period and a fall)");
+  }
 
   // Initial lattice (physics.md §1.3) [PROPOSAL].
   const double min_spacing = 1.0 + 2.0 * p.init.perturbation;
@@ -217,29 +242,36 @@ void resolve(Params& p) {
   // initial lattice's top (init.z0 and init.spacing), must fit 2^26 cells of the engine's cell
   // edge (issue #25 item 1: a lattice of spacing 1e10 overflowed the grid's layer index).
   {
-    const double shell = p.engine.neighbour_shell;
-    const double cs = p.engine.neighbours == NeighbourSearch::lists ? std::max(p.engine.cell_size, 1.0 + shell) : p.engine.cell_size;
-    auto across = [&](double l, bool periodic) { return std::max(1.0, std::floor((periodic ? l : l - 1.0) / cs)); };
-    const double per_layer = across(p.box.lx, p.box.x == SideBoundary::periodic) * across(p.box.ly, p.box.y == SideBoundary::periodic) *
-                             (p.box.z == ZBoundary::periodic ? std::max(1.0, std::floor(p.box.lz / cs)) : 1.0);
-    const double cap = static_cast<double>(engine::kMaxGridCells);
-    if (!(per_layer <= cap))
+    const GridLayer layer = grid_layer(p);
+    if (!(layer.cells <= static_cast<double>(engine::kMaxGridCells)))
       fail("box.lx × box.ly = " + num(p.box.lx) + " × " + num(p.box.ly) + (p.box.z == ZBoundary::periodic ? " × " + num(p.box.lz) : std::string()) +
-           " gives " + num(per_layer) + " cells of " + num(cs) + " d: allowed at most 2^26 cells (a smaller box, or a larger engine.cell_size)");
+           " gives " + num(layer.cells) + " cells of " + num(layer.edge) + " d: allowed at most 2^26 cells (a smaller box, or a larger engine.cell_size)");
     if (p.box.z == ZBoundary::open && d.n > 0 && shape.nx > 0 && shape.ny > 0) {
       const double layers = std::ceil(static_cast<double>(d.n) / static_cast<double>(shape.nx * shape.ny));
       const double top = shape.z0 + (layers - 1.0) * shape.dz + p.init.perturbation;
-      const double floor_low = p.drive.shape == DriveShape::none ? 0.0 : -p.drive.amplitude;
-      const double height = std::floor(cap / per_layer) * cs;  // above the lowest floor position
-      if (!(top - floor_low < height))
+      const double cap = grid_height_cap(p);
+      if (!(top < cap))
         fail(std::string(p.init.z0 && std::abs(*p.init.z0) * 2 > (layers - 1.0) * shape.dz ? "init.z0 = " + num(*p.init.z0)
                                                                                            : "init.spacing = " + num(p.init.spacing)) +
              " puts the initial lattice's top (" + num(layers) + " layers) at z = " + num(top) + " d: allowed below z = " +
-             num(floor_low + height) + " d, the cell grid's cap of 2^26 cells over this box");
+             num(cap) + " d, the cell grid's cap of 2^26 cells over this box");
     }
   }
 
   if (p.engine.riding_choice.automatic) p.engine.riding = riding_auto_decision(p).on;
+}
+
+
+double grid_height_cap(const Params& p) {
+  if (p.box.z == ZBoundary::periodic) return std::numeric_limits<double>::infinity();
+  const GridLayer layer = grid_layer(p);
+  const double floor_low = p.drive.shape == DriveShape::none ? 0.0 : -p.drive.amplitude;
+  return floor_low + std::floor(static_cast<double>(engine::kMaxGridCells) / layer.cells) * layer.edge;
+}
+
+double speed_bound(const Params& p, double top) {
+  const double A = p.drive.shape == DriveShape::none ? 0.0 : p.drive.amplitude;
+  return 1e4 + 100.0 * p.derived.max_wall_speed + 10.0 * std::sqrt(2.0 * p.gravity.g * std::max(top + A, 0.0));
 }
 
 double lift_off_gamma(DriveShape shape) {

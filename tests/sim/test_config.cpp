@@ -193,12 +193,20 @@ TEST(ConfigErrors, OutOfRangeNamesKeyValueAndRange) {
   struct Case { std::string set, needle; };
   for (const Case& c : std::vector<Case>{
            {"drive.amplitude=-1", "drive.amplitude = -1 is out of range: allowed > 0"},
-           {"collision.normal_restitution=1.5", "collision.normal_restitution = 1.5 is out of range: allowed [0, 1]"},
+           {"collision.normal_restitution=1.5", "collision.normal_restitution = 1.5 is out of range: allowed [0.001, 1]"},
+           // Issue #25 item 7: accepted by check, then a Zeno loop at run time (e_n = 1e-9 and
+           // 5e-324, q = 1e-50 measured; e_n = 1e-6, q = 1e-30 still ran), or t_c ~ T whose
+           // resting guard fed the column energy without bound (114 → 4e16 within a period).
+           {"collision.normal_restitution=5e-324", "collision.normal_restitution = 5e-324 is out of range: allowed [0.001, 1]"},
+           {"wall_collision.normal_restitution=0", "wall_collision.normal_restitution = 0 is out of range: allowed [0.001, 1]"},
+           {"particles.inertia_factor=1e-100", "particles.inertia_factor = 1e-100 is out of range: allowed [1e-06, 0.6666"},
+           {"collision.tc=1e6", "collision.tc = 1000000: allowed 0 ≤ t_c ≤ 0.01 min(T, t_g) = "},
+           {"wall_collision.tc=0.5", "wall_collision.tc = 0.5: allowed 0 ≤ t_c ≤ 0.01 min(T, t_g) = "},
            {"collision.tangential_restitution=-2", "allowed [-1, 1]"},
            {"collision.friction=-0.1", "collision.friction = -0.1 is out of range: allowed ≥ 0"},
            {"collision.tc=-1e-6", "collision.tc"},
            {"wall_collision.normal_restitution=2", "wall_collision.normal_restitution = 2"},
-           {"particles.inertia_factor=0.8", "particles.inertia_factor = 0.8 is out of range: allowed (0, 0.6666"},
+           {"particles.inertia_factor=0.8", "particles.inertia_factor = 0.8 is out of range: allowed [1e-06, 0.6666"},
            {"particles.n=0", "particles.n = 0 is out of range"},
            {"gravity.g=-1", "gravity.g = -1 is out of range"},
            {"box.lx=0.5", "box.lx = 0.5 is out of range: allowed ≥ 1"},

@@ -209,7 +209,7 @@ struct Halfway {
 void resume_into(Simulation& sim, observe::Recorder& rec, const io::SectionWriter& w) {
   const io::SectionReader r(w.bytes().data(), w.bytes().size());
   sim.restore_state(r);
-  rec.restore(r);
+  rec.restore(r, sim);
   sim.on_sample([&rec](const Simulation& s) { rec.sample(s); });
 }
 }  // namespace
@@ -496,7 +496,7 @@ TEST(Checkpoint, AMissingObserverSectionIsRefusedByName) {
     Simulation b(p);
     observe::Recorder rb(p);
     b.restore_state(whole);
-    EXPECT_NO_THROW(rb.restore(whole));  // the whole checkpoint restores
+    EXPECT_NO_THROW(rb.restore(whole, b));  // the whole checkpoint restores
   }
   std::vector<unsigned char> bytes = w.bytes();
   const std::string name = "moments.sum_v2";
@@ -508,7 +508,7 @@ TEST(Checkpoint, AMissingObserverSectionIsRefusedByName) {
   observe::Recorder rb(p);
   b.restore_state(r);
   try {
-    rb.restore(r);
+    rb.restore(r, b);
     FAIL() << "a checkpoint without moments.sum_v2 was accepted";
   } catch (const std::runtime_error& e) {
     EXPECT_EQ(std::string(e.what()), "checkpoint has no section 'moments.sum_v2'");

@@ -106,6 +106,7 @@ int cmd_keys(bool json) {
 
 int cmd_check(const std::string& config, const std::vector<std::string>& sets, bool json) {
   const Params p = load_params(config, sets);
+  lfo::run::check_starting_state(p);  // a continued run's source, as run reads it
   if (json) {
     nlohmann::json j;
     j["config"] = lfo::sim::to_json(p);

@@ -10,6 +10,7 @@
 
 #include "engine/engine_detail.hpp"
 #include "lfo/sim/kinematics.hpp"
+#include "lfo/sim/lattice.hpp"
 #include "lfo/sim/predict.hpp"
 
 namespace lfo::sim {
@@ -27,18 +28,14 @@ double Simulation::total_energy() const {
 double Simulation::max_overlap_now() const {
   double worst = 0.0;
   const WallState w = wall();
+  std::vector<Vec3> r(size());
   for (std::size_t i = 0; i < size(); ++i) {
-    const Vec3 ri = pos_at(static_cast<std::uint32_t>(i));
+    const Vec3 ri = r[i] = pos_at(static_cast<std::uint32_t>(i));
     if (has_floor_) worst = std::max(worst, w.z + kRadius - ri.z);
     if (!grid_.px) worst = std::max({worst, kRadius - ri.x, ri.x - (grid_.Lx - kRadius)});
     if (!grid_.py) worst = std::max({worst, kRadius - ri.y, ri.y - (grid_.Ly - kRadius)});
-    for (std::size_t j = 0; j < i; ++j) {
-      const Vec3 rj = pos_at(static_cast<std::uint32_t>(j));
-      const Vec3 d = separation(ri, rj);
-      worst = std::max(worst, 1.0 - norm(d));
-    }
   }
-  return worst;
+  return std::max(worst, deepest_overlap(r, params_).depth);
 }
 
 void Simulation::check_particle(std::uint32_t i) const {

@@ -243,8 +243,7 @@ void Simulation::validate_restored(const std::vector<double>& times) const {
       bad("particle " + std::to_string(i) + " is not where its cell or list centre says");
     // Speeds: far above anything the drive and a fall from the grid's top can give (a forged
     // 1e300 would carry a particle out of every range before its next event).
-    const double top = grid_.oz + (grid_.nz + 1) * grid_.hz + params_.drive.amplitude;
-    const double v_max = 1e4 + 100.0 * params_.derived.max_wall_speed + 10.0 * std::sqrt(2.0 * g_ * std::max(top, 0.0));
+    const double v_max = speed_limit();
     if (!(norm(k.v) <= v_max) || !(norm(w_[i]) <= 1e3 * v_max)) bad("particle " + std::to_string(i) + " moves faster than " + std::to_string(v_max));
     // Inside the box at its own time (walls exactly; the floor with the drive's reach).
     if ((!grid_.px && (k.r.x < 0.5 - 1e-6 || k.r.x > grid_.Lx - 0.5 + 1e-6)) || (!grid_.py && (k.r.y < 0.5 - 1e-6 || k.r.y > grid_.Ly - 0.5 + 1e-6)) ||
@@ -253,7 +252,73 @@ void Simulation::validate_restored(const std::vector<double>& times) const {
   }
   for (std::size_t s = 0; s < n + kGlobalSlots; ++s)
     if (std::isnan(times[s]) || times[s] < now_ - 1e-9 * (1.0 + now_)) bad("an event time before the clock");
+  validate_schedule(times);
+  validate_statistics();
 }
+
+/// What is a function of the clock is re-derived, and what can be re-predicted is bounded
+/// (issue #25 item 3: a forged engine.segment moved the floor to another segment, a forged
+/// sample counter lost samples, a calendar of inf stopped every event while summary.json claimed
+/// the whole run). Tolerances: 1e-9 relative, far above the round-off of k T/2 and t_0 + k Δt.
+void Simulation::validate_schedule(const std::vector<double>& times) const {
+  auto bad = [](const std::string& what) { throw std::runtime_error("checkpoint state is inconsistent: " + what); };
+  auto near = [](double a, double b) { return std::fabs(a - b) <= 1e-9 * (1.0 + std::fabs(b)); };
+  // The floor: segment k spans [k T/2, (k+1) T/2), and its slot holds the next segment's start.
+  if (drive_.shape() == DriveShape::biparabolic) {
+    const double start = drive_.segment_start(segment_), end = drive_.segment_start(segment_ + 1);
+    if (drive_.moving() && !(start <= now_ + 1e-9 * (1.0 + now_) && now_ <= end + 1e-9 * (1.0 + now_)))
+      bad("engine.segment " + std::to_string(segment_) + " does not hold the clock t = " + std::to_string(now_));
+    if (!near(times[kSegmentSlot], end)) bad("the next segment's time");
+  } else if (riding_on_ && drive_.shape() == DriveShape::sine) {  // the riders' next release, within a period
+    if (!(times[kSegmentSlot] <= now_ + drive_.period() * (1.0 + 1e-9))) bad("the riders' next release time");
+  } else if (times[kSegmentSlot] != kNever) {
+    bad("an event in the unused segment slot");
+  }
+  // Samples: sample k at t_first + k Δt; the counter is the first sample not yet taken.
+  const Derived& d = params_.derived;
+  auto sample_time = [&](std::int64_t k) { return d.transient + static_cast<double>(k) * d.sample_interval; };
+  if (sample_k_ < d.samples ? !near(times[kSampleSlot], sample_time(sample_k_)) : times[kSampleSlot] != kNever)
+    bad("the next sample's time (engine.sample_k " + std::to_string(sample_k_) + ")");
+  if (sample_k_ > 0 && !(sample_time(sample_k_ - 1) <= now_ + 1e-9 * (1.0 + now_)))
+    bad("engine.sample_k " + std::to_string(sample_k_) + " counts a sample after the clock");
+  // Particles: a free particle's next event comes no later than its leaving its list shell (or
+  // its cell): every prediction includes that one, and a particle that has moved `reach` has
+  // left it. Under gravity |Δz| ≥ g τ²/2 − |v_z| τ; without, |Δr| = |v| τ. Twice that is the bound.
+  const double reach = lists_ ? shell_ : std::sqrt(grid_.hx * grid_.hx + grid_.hy * grid_.hy + grid_.hz * grid_.hz);
+  for (std::size_t i = 0; i < k_.size(); ++i) {
+    if (riding_[i] != 0) continue;  // a rider's slot holds no event of its own
+    const Kinematics& k = k_[i];
+    const double vz = std::fabs(k.v.z), speed = norm(k.v);
+    const double tau = g_ > 0 ? (vz + std::sqrt(vz * vz + 2.0 * g_ * reach)) / g_ : speed > 0 ? reach / speed : kNever;
+    if (!(times[i + kGlobalSlots] <= k.t + 2.0 * tau + 1e-9 * (1.0 + now_)))
+      bad("particle " + std::to_string(i) + "'s next event lies beyond its leaving its " + (lists_ ? "list shell" : "cell"));
+  }
+}
+
+/// The statistics are sums over the run's events: finite, within the event count, each count at
+/// most 2^53 (a forged NaN or 2^62 was copied into summary.json).
+void Simulation::validate_statistics() const {
+  auto bad = [](const std::string& what) { throw std::runtime_error("checkpoint state is inconsistent: the statistics' " + what); };
+  const Statistics& s = stats_;
+  constexpr std::uint64_t kMax = std::uint64_t{1} << 53;
+  std::uint64_t typed = 0;
+  for (std::uint64_t c : s.events_by_type) typed += std::min(c, kMax);
+  if (s.events > kMax || typed != s.events) bad("event counts by type (they must sum to engine.stats.events)");
+  for (std::uint64_t c : {s.pair_collisions, s.floor_collisions, s.side_wall_collisions, s.pair_misses, s.resting_guard, s.rides, s.ride_wakes,
+                          s.ride_absorbed})
+    if (c > s.events) bad("counters (one exceeds the events)");
+  if (s.pair_collisions + s.floor_collisions + s.side_wall_collisions > s.events || s.tc_elastic > s.collisions() || s.sliding > s.collisions())
+    bad("collision counters");
+  for (std::uint64_t c : {s.recollision_guard, s.sine_iterations, s.ride_iterations})
+    if (c > kMax) bad("search counters");
+  if (!(s.max_overlap >= 0 && s.max_overlap < 1)) bad("max_overlap");
+  for (double x : {s.energy.initial, s.energy.wall_work, s.energy.dissipation, s.energy.guard_work, s.floor_impulse, s.side_impulse, s.virial})
+    if (!std::isfinite(x)) bad("energy, impulse or virial sums (not finite)");
+  if (next_reorder_ > s.pair_collisions + 4 * k_.size() || zeno_count_ > kZenoLimit || !(zeno_time_ <= now_))
+    bad("engine bookkeeping (next_reorder, zeno)");
+}
+
+double Simulation::speed_limit() const { return speed_bound(params_, grid_.oz + (grid_.nz + 1) * grid_.hz); }
 
 std::size_t Simulation::memory_bytes() const {
   auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };

@@ -2,6 +2,7 @@
 
 #include <hdf5.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -17,6 +18,7 @@
 #include "lfo/sim/io/sections.hpp"
 #include "lfo/sim/io/summary.hpp"
 #include "lfo/sim/io/h5_write.hpp"
+#include "lfo/sim/lattice.hpp"
 
 namespace lfo::sim::io {
 namespace {
@@ -136,7 +138,10 @@ std::vector<unsigned char> unframe(const std::filesystem::path& path, const char
   if (v != version)
     throw CheckpointError(path.string() + ": " + what + " format version " + std::to_string(v) + ", this lfo reads " + std::to_string(version) +
                           ": finish it with the lfo that wrote it, or run it again");
-  if (bytes.size() - head != size) throw CheckpointError(path.string() + ": " + what + " truncated (corrupt)");
+  if (bytes.size() - head < size) throw CheckpointError(path.string() + ": " + what + " truncated (corrupt)");
+  if (bytes.size() - head > size)  // issue #25 item 8: this used to be called "truncated"
+    throw CheckpointError(path.string() + ": " + std::to_string(bytes.size() - head - size) + " bytes after the " + what +
+                          "'s payload (appended to, or two files in one: corrupt)");
   if (checksum(bytes.data() + head, size, basis_of(magic)) != sum) throw CheckpointError(path.string() + ": checksum mismatch (corrupt " + what + ")");
   return {bytes.begin() + head, bytes.end()};
 }
@@ -144,13 +149,20 @@ std::vector<unsigned char> unframe(const std::filesystem::path& path, const char
 }  // namespace
 
 std::string final_state_bytes(const Simulation& sim) {
+  ParticleStates st;
+  for (std::size_t i = 0; i < sim.size(); ++i)
+    st.r.push_back(sim.position(i)), st.v.push_back(sim.velocity(i)), st.w.push_back(sim.angular_velocity(i));
+  return final_state_bytes(st, sim.time());
+}
+
+std::string final_state_bytes(const ParticleStates& st, double t) {
   BlobWriter w;
-  const std::size_t n = sim.size();
+  const std::size_t n = st.r.size();
   w.put(static_cast<std::uint64_t>(n));
-  w.put(sim.time());
+  w.put(t);
   std::vector<double> r, v, om;
   for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 a = sim.position(i), b = sim.velocity(i), c = sim.angular_velocity(i);
+    const Vec3 &a = st.r[i], &b = st.v[i], &c = st.w[i];
     r.insert(r.end(), {a.x, a.y, a.z}), v.insert(v.end(), {b.x, b.y, b.z}), om.insert(om.end(), {c.x, c.y, c.z});
   }
   w.put(r), w.put(v), w.put(om);
@@ -213,6 +225,27 @@ ParticleStates starting_state(const Params& p) {
                             std::to_string(r.z) + ") lies outside this config's box (" + (below ? "below the floor" : "beyond a side wall") +
                             "): allowed a run of the same box");
   }
+  // What the engine cannot run from (issue #25 item 4), refused as a checkpoint's state is:
+  // a height beyond the cell grid's cap, a speed beyond the restore's bound, two spheres
+  // overlapping beyond round-off (a finished run's final state overlaps by < 1e-12 d).
+  const double cap = grid_height_cap(p);
+  double top = -std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < st.r.size(); ++i) {
+    if (p.box.z == ZBoundary::open && !(st.r[i].z < cap))
+      throw CheckpointError(key + ": particle " + std::to_string(i) + " at z = " + std::to_string(st.r[i].z) +
+                            " d lies above the cell grid's cap z = " + std::to_string(cap) + " d of this box: allowed below it");
+    top = std::max(top, st.r[i].z);
+  }
+  const double v_max = speed_bound(p, top);
+  for (std::size_t i = 0; i < st.r.size(); ++i)
+    if (!(norm(st.v[i]) <= v_max) || !(norm(st.w[i]) <= 1e3 * v_max))
+      throw CheckpointError(key + ": particle " + std::to_string(i) + " moves at |v| = " + std::to_string(norm(st.v[i])) +
+                            " d/t_g, |ω| = " + std::to_string(norm(st.w[i])) + " /t_g: allowed |v| ≤ " + std::to_string(v_max) +
+                            " and |ω| ≤ 1000 × that (far above what the drive and a fall give)");
+  constexpr double kOverlapTolerance = 1e-6;
+  if (const PairOverlap o = deepest_overlap(st.r, p, kOverlapTolerance); o.depth > kOverlapTolerance)
+    throw CheckpointError(key + ": particles " + std::to_string(o.i) + " and " + std::to_string(o.j) + " overlap by " +
+                          std::to_string(o.depth) + " d: allowed at most 1e-6 d (hard spheres)");
   return st;
 }
 
@@ -250,7 +283,7 @@ double read_checkpoint(const std::filesystem::path& dir, Simulation& sim, observ
                             (dir / "config.toml").string());
     r.get("wall_seconds", wall);
     sim.restore_state(r);
-    rec.restore(r);
+    rec.restore(r, sim);
     return wall;
   } catch (const CheckpointError&) {
     throw;

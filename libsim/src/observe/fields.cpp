@@ -34,7 +34,7 @@ void FieldsObserver::save(io::SectionWriter& w) const {
 
 void FieldsObserver::restore(const io::SectionReader& r, const RestoreContext& c) {
   r.get("fields.samples", samples_);
-  bins_ = restore_bins(r, "fields.bins");
+  bins_ = restore_bins(r, "fields.bins", c);
   if (samples_ < 0 || static_cast<std::size_t>(samples_) > c.samples || bins_.size() % static_cast<std::size_t>(nx_) != 0 ||
       bins_.size() > (std::size_t{1} << 28))
     throw std::runtime_error("checkpoint state is inconsistent: the 2-D fields do not fit the config");

@@ -1,5 +1,7 @@
 #include "lfo/sim/observe/floor_stress.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include "lfo/sim/io/h5_write.hpp"
@@ -27,7 +29,9 @@ void FloorStressObserver::save(io::SectionWriter& w) const {
 
 void FloorStressObserver::restore(const io::SectionReader& r, const RestoreContext& c) {
   r.get("floor_stress.floor_impulse", floor_imp_), r.get("floor_stress.side_impulse", side_imp_);
-  if (floor_imp_.size() != c.samples || side_imp_.size() != c.samples || !c.time || c.time->size() != c.samples)
+  const auto finite = [](const std::vector<double>& v) { return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); }); };
+  if (floor_imp_.size() != c.samples || side_imp_.size() != c.samples || !c.time || c.time->size() != c.samples || !finite(floor_imp_) ||
+      !finite(side_imp_))
     throw std::runtime_error("checkpoint state is inconsistent: the floor-stress series do not fit the samples");
   floor_stress_.clear(), side_stress_.clear();
   const std::vector<double>& t = *c.time;

@@ -29,7 +29,10 @@ void MomentsObserver::restore(const io::SectionReader& r, const RestoreContext& 
   r.get("moments.samples", samples_), r.get("moments.sum_v2", sum_v2_), r.get("moments.sum_Iw2", sum_Iw2_);
   r.get("moments.z_cm_mean", zcm_mean_), r.get("moments.z_cm_m2", zcm_m2_);
   r.get("moments.pair_collisions_at_start", pairs0_), r.get("moments.virial_at_start", virial0_);
-  if (samples_ != c.samples || !(sum_v2_ >= 0 && sum_Iw2_ >= 0 && zcm_m2_ >= 0 && std::isfinite(zcm_mean_) && std::isfinite(virial0_)))
+  const double n = static_cast<double>(c.particles) * static_cast<double>(samples_);
+  if (samples_ != c.samples || pairs0_ > (std::uint64_t{1} << 53) ||
+      !(sum_v2_ >= 0 && sum_v2_ <= n * c.speed * c.speed * (1 + 1e-9) && std::isfinite(sum_Iw2_) && sum_Iw2_ >= 0 && std::isfinite(zcm_m2_) &&
+        zcm_m2_ >= 0 && std::isfinite(zcm_mean_) && std::isfinite(virial0_)))
     throw std::runtime_error("checkpoint state is inconsistent: the summary moments do not fit the series");
 }
 

@@ -83,7 +83,7 @@ void PhaseObserver::restore(const io::SectionReader& r, const RestoreContext& c)
   // At most one window per sample (a forged count must not allocate without bound).
   if (nw > samples + 1) throw std::runtime_error("checkpoint state is inconsistent: more phase windows than samples");
   windows_.assign(static_cast<std::size_t>(nw), {});
-  for (std::size_t k = 0; k < windows_.size(); ++k) windows_[k] = restore_bins(r, "phase.window." + std::to_string(k));
+  for (std::size_t k = 0; k < windows_.size(); ++k) windows_[k] = restore_bins(r, "phase.window." + std::to_string(k), c);
   r.get("phase.window_samples", window_n_), r.get("phase.bed_height", bed_height_), r.get("phase.kinetic_energy", kinetic_);
   bool ok = phi_bot_sum_.size() == kPhaseBins && phi_bot_n_.size() == kPhaseBins && window_n_.size() == windows_.size() &&
             kinetic_.size() == samples && bed_height_.size() == strobes * static_cast<std::size_t>(nx_);
@@ -92,7 +92,10 @@ void PhaseObserver::restore(const io::SectionReader& r, const RestoreContext& c)
     ok = windows_[k].size() % static_cast<std::size_t>(nx_) == 0 && window_n_[k] >= 0;
     total += window_n_[k];
   }
-  for (std::int64_t m : phi_bot_n_) ok = ok && m >= 0;
+  for (std::int64_t m : phi_bot_n_) ok = ok && m >= 0 && static_cast<std::size_t>(m) <= samples;
+  for (double x : phi_bot_sum_) ok = ok && std::isfinite(x) && x >= 0;
+  for (double x : bed_height_) ok = ok && std::isfinite(x);
+  for (double x : kinetic_) ok = ok && std::isfinite(x) && x >= 0;
   ok = ok && static_cast<std::size_t>(total) == samples;
   if (!ok) throw std::runtime_error("checkpoint state is inconsistent: the phase observer's sums do not fit the config");
 }

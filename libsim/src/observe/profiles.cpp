@@ -129,7 +129,7 @@ void Profile::save(io::SectionWriter& w, const std::string& name) const {
   io::put_records(w, name, bins_, kProfileBinMembers);
 }
 
-void Profile::restore(const io::SectionReader& r, const std::string& name) {
+void Profile::restore(const io::SectionReader& r, const std::string& name, const RestoreContext& c) {
   const double bin = bin_, origin = origin_;
   r.get(name + ".bin", bin_), r.get(name + ".origin", origin_), r.get(name + ".first", first_);
   bins_ = io::get_records(r, name, kProfileBinMembers);
@@ -137,6 +137,10 @@ void Profile::restore(const io::SectionReader& r, const std::string& name) {
   if (bins_.size() > (std::size_t{1} << 20) || bin_ != bin || origin_ != origin || first_ < -(std::int64_t{1} << 40) ||
       first_ > (std::int64_t{1} << 40))
     throw std::runtime_error("checkpoint state is inconsistent: a profile's binning differs from the config's");
+  for (const ProfileBin& b : bins_) {
+    c.check_sums("a profile's sums", b.count, {b.vx, b.vy, b.vz}, {b.v2}, {b.Iw2});
+    c.check_sums("a profile's volumes", b.volume, {}, {});
+  }
 }
 
 ProfilesObserver::ProfilesObserver(const Params& p)
@@ -168,7 +172,7 @@ void ProfilesObserver::restore(const io::SectionReader& r, const RestoreContext&
   r.get("profiles.samples", samples_);
   if (samples_ < 0 || static_cast<std::size_t>(samples_) != c.samples)
     throw std::runtime_error("checkpoint state is inconsistent: the profiles' sample count differs from the series'");
-  lab_.restore(r, "profiles.lab"), floor_.restore(r, "profiles.floor"), centred_.restore(r, "profiles.centred");
+  lab_.restore(r, "profiles.lab", c), floor_.restore(r, "profiles.floor", c), centred_.restore(r, "profiles.centred", c);
 }
 
 void ProfilesObserver::write(const io::H5Group& file) const {

@@ -1,6 +1,8 @@
 #include "lfo/sim/observe/recorder.hpp"
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "lfo/sim/simulation.hpp"
 
@@ -40,10 +42,13 @@ void Recorder::save(io::SectionWriter& w) const {
   for (const auto& o : observers_) o->save(w);
 }
 
-void Recorder::restore(const io::SectionReader& r) {
+void Recorder::restore(const io::SectionReader& r, const Simulation& sim) {
   // The series first: the others are checked against its sample count.
   series_->restore(r, {});
-  const RestoreContext c{series_->samples(), series_->stroboscopic().size(), &series_->time()};
+  if (static_cast<std::int64_t>(series_->samples()) != sim.samples_taken())
+    throw std::runtime_error("checkpoint state is inconsistent: the series holds " + std::to_string(series_->samples()) +
+                             " samples, the engine's counter " + std::to_string(sim.samples_taken()));
+  const RestoreContext c{series_->samples(), series_->stroboscopic().size(), &series_->time(), sim.size(), sim.speed_limit()};
   for (const auto& o : observers_)
     if (o.get() != series_) o->restore(r, c);
 }

@@ -2,13 +2,22 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <string>
 #include <stdexcept>
 
 #include "lfo/sim/io/h5_write.hpp"
 
 namespace lfo::sim::observe {
 
-SeriesObserver::SeriesObserver(const Params& p) : max_samples_(p.derived.samples), g_free_(p.output.g_free) {
+SeriesObserver::SeriesObserver(const Params& p)
+    : max_samples_(p.derived.samples),
+      t_first_(p.derived.transient),
+      dt_(p.derived.sample_interval),
+      wall_reach_(p.drive.shape == DriveShape::none ? 0.0 : p.drive.amplitude),
+      z_top_(grid_height_cap(p)),
+      n_(static_cast<std::int32_t>(std::min<std::int64_t>(p.derived.n, std::numeric_limits<std::int32_t>::max()))),
+      g_free_(p.output.g_free) {
   const auto k = static_cast<std::size_t>(p.derived.samples);
   time_.reserve(k), zcm_.reserve(k), wall_.reserve(k), n_below_.reserve(k);
 }
@@ -53,8 +62,21 @@ void SeriesObserver::restore(const io::SectionReader& r, const RestoreContext&) 
   bool ok = zcm_.size() == K && wall_.size() == K && n_below_.size() == K && n_solid_.size() == K * g_free_.size() &&
             g_free_ == g_free && K <= static_cast<std::size_t>(max_samples_) && strobe_.size() <= K;
   for (std::int64_t s : strobe_) ok = ok && s >= 0 && static_cast<std::size_t>(s) < K;
-  for (double x : zcm_) ok = ok && std::isfinite(x);
   if (!ok) throw std::runtime_error("checkpoint state is inconsistent: the recorded series do not fit the config");
+  // Every value is one the run could have recorded (issue #25 item 3: a forged n_below = −1 was
+  // fitted as ρ_g without a word): sample k at t_first + k dt (as the engine times it, to
+  // round-off), z_cm between the floor's lowest point and the grid's cap, the floor within its
+  // stroke, counts within 0 … N.
+  for (std::size_t k = 0; k < K; ++k) {
+    const double t = t_first_ + static_cast<double>(k) * dt_;
+    if (!(std::fabs(time_[k] - t) <= 1e-9 * (1.0 + std::fabs(t))))
+      throw std::runtime_error("checkpoint state is inconsistent: sample " + std::to_string(k) + " is not at its time");
+    if (!(zcm_[k] >= -wall_reach_ && zcm_[k] < z_top_) || !(std::fabs(wall_[k]) <= wall_reach_ * (1.0 + 1e-12)) || n_below_[k] < 0 ||
+        n_below_[k] > n_)
+      throw std::runtime_error("checkpoint state is inconsistent: sample " + std::to_string(k) + "'s z_cm, wall or count is out of range");
+  }
+  for (std::int32_t m : n_solid_)
+    if (m < 0 || m > n_) throw std::runtime_error("checkpoint state is inconsistent: a cluster count is out of range");
 }
 
 void SeriesObserver::write(const io::H5Group& file) const {

@@ -8,7 +8,9 @@
 // kinetic temperature rescaled to exactly `temperature`.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "lfo/sim/params.hpp"
@@ -30,5 +32,16 @@ struct ParticleStates {
 
 /// The initial particle states for `p` (resolved), reproducible from init.seed.
 ParticleStates initial_state(const Params& p);
+
+/// The deepest overlap 1 − |r_i − r_j| [d] between two spheres at positions `r` in p's box
+/// (periodic sides by the minimum image), and the pair; depth ≤ 0 when no two touch. Spheres are
+/// binned in cells of at least 1 d, so the cost is O(N). Returns at the first pair deeper than
+/// `stop_above`.
+struct PairOverlap {
+  double depth = 0.0;
+  std::size_t i = 0, j = 0;
+};
+PairOverlap deepest_overlap(const std::vector<Vec3>& r, const Params& p,
+                            double stop_above = std::numeric_limits<double>::infinity());
 
 }  // namespace lfo::sim

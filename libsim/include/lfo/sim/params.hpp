@@ -223,6 +223,14 @@ struct RidingDecision {
 };
 RidingDecision riding_auto_decision(const Params& p);
 
+/// The highest centre the engine's cell grid holds in an open box [d]: the lowest floor position
+/// plus the layers that 2^26 cells allow over this box (engine/cell_grid.hpp); +inf when periodic.
+double grid_height_cap(const Params& p);
+/// The largest speed [d/t_g] a restored or continued state may hold when its highest centre is at
+/// `top`: far above what the drive and a fall from `top` give (a forged 10^300 would carry a
+/// particle out of every range before its next event). Spins: 10^3 times this, in 1/t_g.
+double speed_bound(const Params& p, double top);
+
 /// For running the configured window to its end (lfo-sim check, run, resume): refuses a t_end at
 /// which double precision no longer resolves 1% of collision.tc (physics.md §5). Not part of
 /// resolve(): a program that only advances part way (duration = 1e9 as "open-ended") may.

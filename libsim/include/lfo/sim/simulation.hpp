@@ -153,6 +153,11 @@ class Simulation {
   /// Written as named sections (io/sections.hpp, "engine.*"), one array per field.
   void save_state(io::SectionWriter& w) const;
   void restore_state(const io::SectionReader& r);
+  /// Samples taken so far (the index of the next one).
+  std::int64_t samples_taken() const { return sample_k_; }
+  /// The largest speed a state of this run may hold [d/t_g] (params.hpp speed_bound, for the
+  /// grid's current top): what a restored state and the observers' sums are checked against.
+  double speed_limit() const;
 
   /// Heap memory held by the engine's state [bytes] (particles, lists, cells, calendar).
   std::size_t memory_bytes() const;
@@ -234,6 +239,8 @@ class Simulation {
   void record_contact(std::uint32_t i, const Impulse& imp);
   void check_particle(std::uint32_t i) const;
   void validate_restored(const std::vector<double>& times) const;
+  void validate_schedule(const std::vector<double>& times) const;
+  void validate_statistics() const;
 
   // Cells (physics.md §9.2; engine/cell_grid.hpp).
   void cell_setup();

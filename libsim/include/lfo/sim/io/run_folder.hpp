@@ -41,6 +41,8 @@ nlohmann::json write_outputs(const std::filesystem::path& dir, const Simulation&
 /// The particles' final positions, velocities and spins (final_state.bin: framed like a
 /// checkpoint, format 1), from which `init.kind = "continue"` starts another run.
 std::string final_state_bytes(const Simulation& sim);
+/// The same file for given states at time t (tests, and tools that write a starting state).
+std::string final_state_bytes(const ParticleStates& st, double t);
 /// Reads `run_dir`/final_state.bin; throws CheckpointError naming what is wrong.
 ParticleStates read_final_state(const std::filesystem::path& run_dir);
 

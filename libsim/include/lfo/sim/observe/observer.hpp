@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <initializer_list>
 #include <limits>
 #include <string>
 #include <string_view>
@@ -47,11 +48,22 @@ struct SampleView {
   const Statistics& engine;    ///< the engine's running counters (impulses, virial) at t
 };
 
-/// What restore may check an observer's sections against: the restored sample series.
+/// What restore may check an observer's sections against: the restored sample series and the
+/// restored engine (its N and its bound on speeds).
 struct RestoreContext {
   std::size_t samples = 0;  ///< samples taken before the checkpoint
   std::size_t strobes = 0;  ///< of them at t = (n + 1/4) T
   const std::vector<double>* time = nullptr;  ///< their times [t_g]
+  std::size_t particles = 0;                                     ///< N
+  double speed = std::numeric_limits<double>::infinity();  ///< no particle was faster [d/t_g]
+
+  /// Sums over `samples` samples of at most N particles each (issue #25 item 3: a forged NaN,
+  /// 10^300 or negative count in an observer's sums was written as a result): every number
+  /// finite, `count` within 0 … N × samples, each linear sum within ±count × speed, each square
+  /// within 0 … count × speed² (`spin_squares`: ½-weighted I|ω|², ω up to 10³ × speed). Throws
+  /// "checkpoint state is inconsistent: WHAT".
+  void check_sums(const char* what, double count, std::initializer_list<double> linear, std::initializer_list<double> squares,
+                  std::initializer_list<double> spin_squares = {}) const;
 };
 
 class Observer {
@@ -90,8 +102,9 @@ struct FieldMeans {
   }
 };
 
-/// FieldBin as five named sections (NAME.count, NAME.vx, …) of a checkpoint.
+/// FieldBin as five named sections (NAME.count, NAME.vx, …) of a checkpoint; restored bins are
+/// checked with RestoreContext::check_sums.
 void save_bins(io::SectionWriter& w, const std::string& name, const std::vector<FieldBin>& bins);
-std::vector<FieldBin> restore_bins(const io::SectionReader& r, const std::string& name);
+std::vector<FieldBin> restore_bins(const io::SectionReader& r, const std::string& name, const RestoreContext& c);
 
 }  // namespace lfo::sim::observe

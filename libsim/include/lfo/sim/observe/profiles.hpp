@@ -34,7 +34,7 @@ class Profile {
   double edge(std::size_t k) const { return origin_ + static_cast<double>(first_ + static_cast<std::int64_t>(k)) * bin_; }
   const std::vector<ProfileBin>& bins() const { return bins_; }
   void save(io::SectionWriter& w, const std::string& name) const;
-  void restore(const io::SectionReader& r, const std::string& name);
+  void restore(const io::SectionReader& r, const std::string& name, const RestoreContext& c);
 
  private:
   ProfileBin& at(std::int64_t k);

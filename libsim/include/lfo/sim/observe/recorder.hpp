@@ -61,7 +61,9 @@ class Recorder {
 
   void save(io::SectionWriter& w) const;
   /// Restores every observer, each checked against the config and the restored series.
-  void restore(const io::SectionReader& r);
+  /// `sim` is the engine restored from the same checkpoint: the series must hold as many samples
+  /// as its sample counter says were taken, and every sum fit its N and its bound on speeds.
+  void restore(const io::SectionReader& r, const Simulation& sim);
   /// Has every observer write its datasets into the run file's root group.
   void write(const io::H5Group& file) const;
 

@@ -32,6 +32,9 @@ class SeriesObserver final : public Observer {
 
  private:
   std::int64_t max_samples_;
+  double t_first_, dt_;           // the sample times t_k = t_first + k dt (a restored series is checked against them)
+  double wall_reach_, z_top_;     // |z_w| ≤ A; heights below the cell grid's cap
+  std::int32_t n_;                // N
   std::vector<double> time_, zcm_, wall_;
   std::vector<std::int32_t> n_below_, n_solid_;
   std::vector<double> g_free_;
