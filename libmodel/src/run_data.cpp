@@ -3,6 +3,8 @@
 #include <hdf5.h>
 
 #include <cmath>
+#include <limits>
+#include <string>
 #include <sstream>
 
 #include "lfo/base/h5.hpp"
@@ -211,10 +213,29 @@ RunData read_run(const std::filesystem::path& dir) {
     const std::vector<double> ke = read_doubles(fid, "/series/kinetic_energy", where);
     if (ke.size() == K && K > 0) r.kinetic_energy_mean = mean(ke);
   }
-  for (std::size_t k = 0; k < K; ++k)
-    if (!std::isfinite(r.z_cm.values[k])) throw InputError(where + ": z_cm[" + std::to_string(k) + "] is NaN or infinite");
   if (!(r.n > 0) || !(r.lx > 0) || !(r.ly > 0)) throw InputError(where + ": n, lx, ly must be > 0");
   if (!(r.sample_interval > 0)) throw InputError(where + ": sample_interval must be > 0");
+  // Series that no run can have recorded are refused, not fitted (issue #25 item 3: n_below = −1
+  // gave ρ_g = 0.051 for 0.146 without a word): every value finite, the samples Δt apart (to
+  // round-off), the floor within its stroke, the counts whole numbers within 0 … N.
+  const double reach = std::isfinite(r.amplitude) && r.amplitude >= 0 ? r.amplitude * (1.0 + 1e-12) : std::numeric_limits<double>::infinity();
+  auto count_ok = [&](double c) { return c >= 0 && c <= r.n && c == std::floor(c); };
+  if (t.size() != K) throw InputError(where + ": malformed run file: /series/time is not as long as z_cm");
+  for (std::size_t k = 0; k < K; ++k) {
+    std::string at = std::to_string(k);  // "[k]" (built so: GCC 12's -Wrestrict misfires on "[" + …)
+    at.insert(at.begin(), '['), at.push_back(']');
+    if (!std::isfinite(r.z_cm.values[k])) throw InputError(where + ": z_cm" + at + " is NaN or infinite");
+    const double tk = t.front() + static_cast<double>(k) * r.sample_interval;
+    if (!(std::fabs(t[k] - tk) <= 1e-9 * (1.0 + std::fabs(tk))))
+      throw InputError(where + ": /series/time" + at + " = " + std::to_string(t[k]) + " is not sample_interval after the one before (corrupt or edited)");
+    if (!(std::fabs(r.wall_z[k]) <= reach)) throw InputError(where + ": /series/wall_z" + at + " lies outside the floor's stroke ±amplitude");
+    if (!count_ok(r.n_below[k])) throw InputError(where + ": /series/n_below" + at + " is not a count within 0 … n");
+    for (std::size_t g = 0; g < G; ++g)
+      if (!count_ok(r.n_solid[g][k])) throw InputError(where + ": /series/n_solid" + at + " is not a count within 0 … n");
+  }
+  for (const std::vector<double>* v : {&r.centred.value, &r.lab.n, &r.lab.phi})
+    for (double x : *v)
+      if (!(x >= 0) || !std::isfinite(x)) throw InputError(where + ": a density profile holds a negative, NaN or infinite value");
   return r;
 }
 

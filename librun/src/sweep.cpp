@@ -145,7 +145,43 @@ void check_sweep_folder(const SweepSpec& spec, const fs::path& root, bool force)
   }
 }
 
-void claim_sweep_folder(const SweepSpec& spec, const fs::path& root, bool force) {
+ShardMark::ShardMark(const fs::path& root, const Shard& shard) {
+  char host[256] = {0};
+  if (::gethostname(host, sizeof host - 1) != 0) host[0] = 0;
+  const std::string mine = std::to_string(shard.index) + "/" + std::to_string(shard.count);
+  for (const auto& e : fs::directory_iterator(root)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(".lfo-shard.", 0) != 0) continue;
+    const int fd = ::open(e.path().c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) continue;
+    if (::flock(fd, LOCK_SH | LOCK_NB) == 0) {  // nobody holds it: its shard has ended
+      std::error_code ec;
+      fs::remove(e.path(), ec);
+    } else {
+      char buf[64] = {0};
+      const ssize_t n = ::pread(fd, buf, sizeof buf - 1, 0);
+      const std::string other = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string();
+      const auto slash = other.find('/');
+      if (warning_.empty() && slash != std::string::npos && other.substr(slash + 1) != std::to_string(shard.count))
+        warning_ = "shard " + mine + " runs beside shard " + other + " (" + name.substr(11) +
+                   ") in one sweep folder: shards of another N take different runs, some twice and some never; give every shard the same N";
+    }
+    ::close(fd);
+  }
+  path_ = root / (".lfo-shard." + std::string(host) + "." + std::to_string(::getpid()));
+  fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0 || ::flock(fd_, LOCK_EX | LOCK_NB) != 0 || ::pwrite(fd_, mine.data(), mine.size(), 0) != static_cast<ssize_t>(mine.size())) {
+    // Without its mark the shard still runs (each run's own lock keeps writers apart); only the warning is lost.
+  }
+}
+
+ShardMark::~ShardMark() {
+  std::error_code ec;
+  fs::remove(path_, ec);
+  if (fd_ >= 0) ::close(fd_);
+}
+
+std::unique_ptr<ShardMark> claim_sweep_folder(const SweepSpec& spec, const fs::path& root, bool force, const Shard& shard) {
   if (fs::exists(root) && !fs::is_directory(root)) throw BadInput("--out '" + root.string() + "' exists and is not a folder");
   fs::create_directories(root);
   const fs::path lock = root / ".lfo-sweep-lock";
@@ -158,6 +194,7 @@ void claim_sweep_folder(const SweepSpec& spec, const fs::path& root, bool force)
   if (::flock(fd, LOCK_EX) != 0) throw std::runtime_error(lock.string() + ": cannot lock the sweep folder");
   check_sweep_folder(spec, root, force);
   write_manifest(root, spec);
+  return shard.count > 1 ? std::make_unique<ShardMark>(root, shard) : nullptr;
 }
 
 SweepPlan plan_sweep(const SweepSpec& spec, const std::vector<SweepRun>& runs, const fs::path& root, const Shard& shard, bool force) {

@@ -7,7 +7,10 @@
 # --window-fraction nan (it passed the range check), a damaged sweep.json or one whose run folder
 # is not a string (raw JSON exception, exit 1); and what mixed or was left behind: two specs
 # started into one folder at once, a dead writer's temporary file after a resume, a walk step that
-# lost its final state.
+# lost its final state. Second part: check refuses what run refuses (a continued run's missing
+# source, t_c ~ T, e_n and q that end in a Zeno loop), values and paths with a line break stay on
+# one line, lfo-model refuses a series no run can have recorded, an appended checkpoint is called
+# so, and shards of two counts in one folder at once warn.
 . "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 SIM=$1
 MODEL=$2
@@ -102,4 +105,44 @@ rm w/walk-001-up_strength-200.0/seed-0001/final_state.bin
 "$SIM" sweep walk.toml --out w --quiet || fail "the walk with a lost final state did not run again"
 [ -f w/walk-001-up_strength-200.0/seed-0001/final_state.bin ] || fail "the step that lost its final state was not redone"
 cmp last.bin w/walk-002-up_strength-300.0/seed-0001/final_state.bin || fail "the redone walk differs from the first"
+# Check refuses what run refuses (issue #25 item 7): a continued run's missing source, a TC
+# window as long as a period, e_n and q that end in a Zeno loop.
+mkdir -p nosource
+expect2 "final_state.bin: missing" "$SIM" check --set init.kind=continue --set init.continue_from='"nosource"'
+expect2 "collision.tc = 1000000: allowed 0 ≤ t_c ≤ 0.01 min(T, t_g)" "$SIM" check --set collision.tc=1e6
+expect2 "collision.normal_restitution = 5e-324 is out of range: allowed [0.001, 1]" "$SIM" check --set collision.normal_restitution=5e-324
+expect2 "particles.inertia_factor = 1e-100 is out of range" "$SIM" check --set particles.inertia_factor=1e-100
+# Values and paths holding a line break are quoted on one line (item 8: two-line errors).
+expect2 'got "bi\nparabolic"' "$SIM" check --set 'drive.shape="bi\nparabolic"'
+mkdir -p "$(printf 'two\nlines')"
+expect2 "'two\nlines' is not a run folder" "$SIM" resume "$(printf 'two\nlines')"
+# A run file whose series no run can have recorded is refused by lfo-model, not fitted (item 3:
+# n_below = -1 gave rho_g 0.051 for 0.146 without a word).
+cp -r sw/strength-100.0/seed-0001 forged
+/usr/bin/python3 -c "
+import h5py; f = h5py.File('forged/run.h5', 'r+'); f['series/n_below'][3] = -1; f.close()"
+expect2 "/series/n_below[3] is not a count within 0 … n" "$MODEL" fit forged
+# A checkpoint with bytes appended is called so, not "truncated" (item 8).
+"$SIM" run --out app --set run.periods=20000 --set run.transient_periods=5 --quiet & p=$!
+for _ in $(seq 100); do [ -f app/checkpoint.bin ] && break; sleep 0.05; done
+kill -TERM "$p"; wait "$p"
+printf 'extra' >> app/checkpoint.bin
+expect2 "5 bytes after the checkpoint's payload" "$SIM" resume app
+# The same spec sharded with two counts at once: the later shard warns (item 5).
+cat > long.toml <<'SPEC'
+seeds = [1, 2, 3]
+[set]
+run.periods = 20000.0
+run.transient_periods = 5.0
+[grid]
+drive.strength = [100.0]
+SPEC
+"$SIM" sweep long.toml --out two --shard 0/2 --quiet 2> two_a.txt & a=$!
+for _ in $(seq 100); do ls two/.lfo-shard.* >/dev/null 2>&1 && break; sleep 0.05; done
+"$SIM" sweep long.toml --out two --shard 0/3 --quiet 2> two_b.txt & b=$!
+for _ in $(seq 100); do [ -s two_b.txt ] && break; sleep 0.05; done
+kill -TERM "$a" "$b"; wait "$a"; wait "$b"
+grep -q "warning: shard 0/3 runs beside shard 0/2" two_b.txt || fail "shards of two counts at once: no warning: $(cat two_b.txt)"
+! grep -q warning two_a.txt || fail "the first shard warned: $(cat two_a.txt)"
+ls two/.lfo-shard.* >/dev/null 2>&1 && fail "a shard's mark survived its process: $(ls -a two)"
 echo "hostile inputs: ok"

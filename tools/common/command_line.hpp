@@ -10,6 +10,8 @@
 #include <optional>
 #include <string>
 
+#include "lfo/base/error.hpp"
+
 namespace lfo::tools {
 
 /// A number that must be finite and > 0 (CLI11's PositiveNumber lets NaN through the tools'
@@ -53,7 +55,7 @@ inline std::optional<int> parse_command_line(CLI::App& app, int argc, char** arg
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::cerr << tool << ": error: " << e.what() << " (see " << tool << " --help)\n";
+    std::cerr << tool << ": error: " << lfo::one_line(e.what()) << " (see " << tool << " --help)\n";
     return 2;
   }
   return std::nullopt;

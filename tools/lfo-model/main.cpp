@@ -547,7 +547,7 @@ int main(int argc, char** argv) {
     std::cerr << "lfo-model: error: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {
-    std::cerr << "lfo-model: runtime error: " << e.what() << "\n";
+    std::cerr << "lfo-model: runtime error: " << lfo::one_line(e.what()) << "\n";
     return kExitRuntime;
   }
   return kExitOk;

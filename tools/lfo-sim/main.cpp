@@ -149,7 +149,8 @@ int run_jobs(lfo::run::Jobs& jobs, int threads, bool quiet, bool json, const std
   nlohmann::json all = nlohmann::json::array();
   for (auto& j : jobs) {
     if (j->result() != lfo::run::Outcome::finished) {
-      std::cerr << "lfo-sim: " << (j->result() == lfo::run::Outcome::bad_input ? "error: " : "") << j->dir.string() << ": " << j->error << "\n";
+      std::cerr << "lfo-sim: " << (j->result() == lfo::run::Outcome::bad_input ? "error: " : "") << lfo::one_line(j->dir.string() + ": " + j->error)
+                << "\n";
       continue;
     }
     all.push_back(j->summary);
@@ -348,7 +349,8 @@ int cmd_sweep(const SweepOptions& o) {
   if (o.slurm) return sweep_slurm(o, runs);
   if (o.dry_run) return sweep_estimate(o, spec, runs);
   if (dynamic) return sweep_dynamic(o, spec, runs);
-  lfo::run::claim_sweep_folder(spec, root, o.force);
+  const auto mark = lfo::run::claim_sweep_folder(spec, root, o.force, shard);
+  if (mark && !mark->warning().empty()) std::cerr << "lfo-sim: warning: " << mark->warning() << "\n";
   lfo::run::SweepPlan plan = lfo::run::plan_sweep(spec, runs, root, shard, o.force);
   if (!o.quiet)
     std::cerr << "lfo-sim: sweep " << o.spec << ": " << plan.runs << " runs"
@@ -446,7 +448,7 @@ int main(int argc, char** argv) {
     std::cerr << "lfo-sim: error: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {
-    std::cerr << "lfo-sim: runtime error: " << e.what() << "\n";
+    std::cerr << "lfo-sim: runtime error: " << lfo::one_line(e.what()) << "\n";
     return kExitRuntime;
   }
   return kExitOk;

@@ -29,9 +29,30 @@ constexpr std::string_view to_string(ErrorKind k) {
   return "input";
 }
 
+/// `s` on one line: a line break as \n (\r), any other control character as \xNN, tabs and
+/// everything else as they are. An error message quotes what the user gave (a value, a path), and
+/// a value holding a line break made a two-line error (issue #25 item 8).
+inline std::string one_line(std::string_view s) {
+  std::string out;
+  out.reserve(s.size());
+  for (const char c : s) {
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '\n') out += "\\n";
+    else if (c == '\r') out += "\\r";
+    else if ((u < 0x20 && c != '\t') || u == 0x7f) {
+      constexpr char kHex[] = "0123456789abcdef";
+      out += "\\x", out += kHex[u >> 4], out += kHex[u & 15];
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
 class Error : public std::runtime_error {
  public:
-  Error(ErrorKind kind, const std::string& what) : std::runtime_error(what), kind_(kind) {}
+  /// The message is kept on one line (one_line): the tools print it as their one error line.
+  Error(ErrorKind kind, const std::string& what) : std::runtime_error(one_line(what)), kind_(kind) {}
   ErrorKind kind() const noexcept { return kind_; }
 
  private:

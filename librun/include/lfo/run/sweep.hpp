@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -67,7 +68,31 @@ void check_sweep_folder(const SweepSpec& spec, const std::filesystem::path& root
 /// (root/.lfo-sweep-lock, held for those milliseconds): of two processes starting sweeps of two
 /// specs into one folder at once, one writes its manifest and the other is refused (issue #25
 /// item 5: both ran, and the folder mixed them). The folder is made if missing.
-void claim_sweep_folder(const SweepSpec& spec, const std::filesystem::path& root, bool force);
+///
+/// A static shard (`shard.count` > 1) also leaves its mark there, under the same lock: a
+/// ShardMark, held while it lives. Shards of one sweep must share N: two live shards of another N
+/// (2 and 3 at once) partition the runs differently, some runs are taken by both and some by
+/// neither run of either count (issue #25 item 5) — the mark's `warning` then names the other.
+class ShardMark;
+std::unique_ptr<ShardMark> claim_sweep_folder(const SweepSpec& spec, const std::filesystem::path& root, bool force,
+                                              const Shard& shard = {});
+
+/// root/.lfo-shard.HOST.PID holding "I/N", flocked by its process while this object lives
+/// (removed when it ends; a mark whose process died is removed by the next shard that looks).
+class ShardMark {
+ public:
+  ShardMark(const std::filesystem::path& root, const Shard& shard);
+  ~ShardMark();
+  ShardMark(const ShardMark&) = delete;
+  ShardMark& operator=(const ShardMark&) = delete;
+  /// One line when a live shard of another N shares the folder, else empty.
+  const std::string& warning() const { return warning_; }
+
+ private:
+  int fd_ = -1;
+  std::filesystem::path path_;
+  std::string warning_;
+};
 
 /// Dynamic shards (`lfo-sim sweep --shard dynamic`; a SLURM array's tasks): any number of
 /// processes share one sweep folder by claiming work as they go. Each worker takes the sweep's
