@@ -27,6 +27,7 @@ lfo_add_test(test_model_ode SOURCES model/test_ode.cpp LIBS lfo::model Boost::he
 lfo_add_test(test_model_hydro SOURCES model/test_hydro.cpp LIBS lfo::model)
 lfo_add_test(test_model_forcing SOURCES model/test_forcing.cpp LIBS lfo::model)
 lfo_add_test(test_run SOURCES run/test_run.cpp LIBS lfo::run)
+lfo_add_test(test_fuzz SOURCES fuzz/test_fuzz.cpp LIBS lfo::run)
 
 # The command-line tools: exit codes and one-line errors.
 if(LFO_BUILD_TOOLS)
@@ -61,6 +62,14 @@ if(LFO_BUILD_TOOLS)
   set_tests_properties(cli.sweep_dynamic PROPERTIES TIMEOUT 240)
   add_test(NAME cli.hostile COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/hostile.sh $<TARGET_FILE:lfo-sim> $<TARGET_FILE:lfo-model>
            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/hostile_work)
+  # ASan+UBSan (issue #25 item 9): a sanitizer build of its own and the suites and CLI scripts
+  # that restore, forge, fuzz and resume through it; ≈ 10 min on 2 cores, so a label of its own
+  # (not in the README's quick test command; .ci/run runs it after that: ctest -L sanitize).
+  if(NOT LFO_SANITIZE)
+    add_test(NAME sanitize.asan_ubsan COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sanitize/asan.sh ${PROJECT_SOURCE_DIR}
+             ${CMAKE_CURRENT_BINARY_DIR}/sanitize_work)
+    set_tests_properties(sanitize.asan_ubsan PROPERTIES LABELS sanitize TIMEOUT 2400 RUN_SERIAL TRUE)
+  endif()
   add_test(NAME cli.slurm_dry_run COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/slurm_dry_run.sh $<TARGET_FILE:lfo-sim>
            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/slurm_dry_run_work)
   # A real single-node SLURM (issue #24 item 5): installs slurmctld/slurmd/munge if missing, starts

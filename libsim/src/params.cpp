@@ -131,6 +131,19 @@ void resolve(Params& p) {
     d.max_wall_acceleration = drive.max_acceleration();
   }
   p.drive.omega = d.omega;
+  // The lattice's speeds and spins stay far below the bound a restored state is held to
+  // (speed_bound; 10 standard deviations): init.rotational_temperature = 1e300 passed check and
+  // ended in a Zeno loop at the first collisions (tests/fuzz).
+  {
+    const double v_cap = 0.1 * speed_bound(p, 0.0), inertia = p.particles.inertia_factor * kRadius * kRadius;
+    if (!(p.init.temperature <= v_cap * v_cap))
+      fail("init.temperature = " + num(p.init.temperature) + ": allowed ≤ " + num(v_cap * v_cap) +
+           " d²/t_g² (speeds far below the engine's bound " + num(10 * v_cap) + " d/t_g)");
+    const double w_cap = 1e3 * v_cap;  // spins: 10³ × the speed bound (speed_bound's note)
+    if (!(p.init.rotational_temperature <= inertia * w_cap * w_cap))
+      fail("init.rotational_temperature = " + num(p.init.rotational_temperature) + ": allowed ≤ " + num(inertia * w_cap * w_cap) +
+           " d²/t_g² (spins far below the engine's bound)");
+  }
   // The TC window (physics.md §5) must be short against the drive's period and a fall: the
   // resting-contact guard kicks a resting ball to (g + α) t_c/4 (collide.hpp), which for
   // t_c ~ T gives the column energy without bound (issue #25 item 7: t_c = 1e6 took the
