@@ -76,7 +76,7 @@ void Simulation::init(const ParticleStates& state, double t0) {
   segment_ = drive_.moving() ? drive_.segment_index(t0) : 0;
   riding_on_ = p.engine.riding && lists_ && has_floor_;
   riding_.assign(n, 0);
-  ride_.assign(n, Vec3{});
+  ride_.assign(riding_on_ ? n : 0, Vec3{});  // a rider's offset: only with riding (24 B per particle)
   n_riders_ = 0;
   ride_book_t_ = t0;
   cell_setup();

@@ -42,7 +42,7 @@ void Simulation::reorder() {
   permute(book_);
   permute(id_);
   permute(riding_);
-  permute(ride_);
+  if (!ride_.empty()) permute(ride_);
   grid_.permute(order);
   for (std::uint32_t k = 0; k < n; ++k) {
     if (k_[k].last_partner >= 0) k_[k].last_partner = newidx[k_[k].last_partner];

@@ -340,7 +340,7 @@ class Simulation {
   double sphere_energy(const Vec3& v, const Vec3& w) const { return 0.5 * (dot(v, v) + inertia_ * dot(w, w)); }
   bool riding_on_ = false;
   std::vector<std::uint8_t> riding_;
-  std::vector<Vec3> ride_;
+  std::vector<Vec3> ride_;  ///< riders' offsets from the floor; empty unless riding_on_
   std::uint32_t n_riders_ = 0;
   double ride_book_t_ = 0.0;  ///< time up to which the floor's work on the riders is booked
   std::vector<Vec3> support_normals_;  ///< supported()'s scratch (no allocation per event)
