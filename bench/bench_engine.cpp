@@ -61,25 +61,6 @@ BENCHMARK(BM_ElasticHardSpheres)->Name("BM_ElasticHardSpheres_Search")->Args({40
 BENCHMARK(BM_ElasticHardSpheres)->Name("BM_ElasticHardSpheres_Scaling")->Args({1000, 0})->Args({10000, 0})->Args({100000, 0})
     ->Args({1000000, 0})->Unit(benchmark::kMillisecond)->MinTime(min_time(3.0));
 
-void BM_Column(benchmark::State& state) {
-  // The default column (data/configs/column.toml): N = 300, A = 1, S = 400, paper parameters.
-  // Arg: neighbour-list shell in units of 0.01 d (0: the config's, 0.7; -1: cells).
-  std::vector<std::string> sets;
-  if (state.range(0) > 0) sets.push_back("engine.neighbour_shell=" + std::to_string(0.01 * static_cast<double>(state.range(0))));
-  if (state.range(0) < 0) sets.push_back("engine.neighbours=cells");
-  const Params p = default_config(sets);
-  Simulation sim(p);
-  sim.advance_to(200 * p.derived.period);  // past the fall of the initial lattice
-  const std::uint64_t e0 = sim.statistics().events;
-  const double t0 = sim.time();
-  for (auto _ : state) sim.advance_to(sim.time() + p.derived.period);
-  state.counters["events_per_s"] =
-      benchmark::Counter(static_cast<double>(sim.statistics().events - e0), benchmark::Counter::kIsRate);
-  state.counters["periods_per_s"] = benchmark::Counter((sim.time() - t0) / p.derived.period, benchmark::Counter::kIsRate);
-}
-BENCHMARK(BM_Column)->Arg(0)->Unit(benchmark::kMillisecond)->MinTime(min_time(3.0));
-BENCHMARK(BM_Column)->Name("BM_Column_Search")->Arg(-1)->Arg(30)->Arg(50)->Arg(60)->Arg(80)->Unit(benchmark::kMillisecond)->MinTime(min_time(2.0));
-
 /// The counters every case of the suite reports (issue #26): collisions/s, events/s, periods/s
 /// when driven, and the engine's bytes per particle.
 void report(benchmark::State& state, const Simulation& sim, const Statistics& at_start, double t0, double period) {
@@ -89,6 +70,24 @@ void report(benchmark::State& state, const Simulation& sim, const Statistics& at
   if (period > 0) state.counters["periods_per_s"] = benchmark::Counter((sim.time() - t0) / period, benchmark::Counter::kIsRate);
   state.counters["bytes_per_particle"] = static_cast<double>(sim.memory_bytes()) / static_cast<double>(sim.size());
 }
+
+void BM_Column(benchmark::State& state) {
+  // The default column (data/configs/column.toml): N = 300, A = 1, S = 400, paper parameters.
+  // Arg: neighbour-list shell in units of 0.01 d (0: the config's, 0.7; -1: cells).
+  std::vector<std::string> sets;
+  if (state.range(0) > 0) sets.push_back("engine.neighbour_shell=" + std::to_string(0.01 * static_cast<double>(state.range(0))));
+  if (state.range(0) < 0) sets.push_back("engine.neighbours=cells");
+  const Params p = default_config(sets);
+  Simulation sim(p);
+  sim.advance_to(200 * p.derived.period);  // past the fall of the initial lattice
+  const Statistics s0 = sim.statistics();
+  const double t0 = sim.time();
+  for (auto _ : state) sim.advance_to(sim.time() + p.derived.period);
+  report(state, sim, s0, t0, p.derived.period);
+}
+BENCHMARK(BM_Column)->Arg(0)->Unit(benchmark::kMillisecond)->MinTime(min_time(3.0));
+BENCHMARK(BM_Column)->Name("BM_Column_Search")->Arg(-1)->Arg(30)->Arg(50)->Arg(60)->Arg(80)->Unit(benchmark::kMillisecond)->MinTime(min_time(2.0));
+
 
 /// A driven box with the run folder's observers on (lfo-sim run's sampling: series, profiles,
 /// moments, floor stress, fields and the phase observer when the config has them), timed after
