@@ -44,6 +44,7 @@ void Simulation::setup_lists() {
   initial_build_ = true;
   for (std::uint32_t i = 0; i < n; ++i) build_list(i);
   initial_build_ = false;
+  fit_list_capacity();
 }
 
 void Simulation::list_add(std::uint32_t i, std::uint32_t entry) {
@@ -62,14 +63,26 @@ void Simulation::list_remove(std::uint32_t i, std::uint32_t j) {
     }
 }
 
-void Simulation::grow_list_capacity() {
-  // Rare (a dense pocket beyond the capacity): double it and re-lay the lists.
-  const std::uint32_t cap = 2 * cap_;
-  std::vector<std::uint32_t> grown(k_.size() * cap, 0);
-  for (std::size_t i = 0; i < k_.size(); ++i)
-    std::copy_n(&list_[i * cap_], k_[i].list_count, &grown[i * cap]);
-  list_.swap(grown);
+void Simulation::relayout_lists(std::uint32_t cap) {
+  std::vector<std::uint32_t> lists(k_.size() * cap, 0);
+  for (std::size_t i = 0; i < k_.size(); ++i) std::copy_n(&list_[i * cap_], k_[i].list_count, &lists[i * cap]);
+  list_.swap(lists);
   cap_ = cap;
+}
+
+void Simulation::grow_list_capacity() {
+  // Rare (a dense pocket beyond the capacity): a quarter more and re-lay the lists.
+  relayout_lists((cap_ + cap_ / 4 + 4 + 3) & ~3u);
+}
+
+void Simulation::fit_list_capacity() {
+  // The lists' memory is N × capacity while the lists hold ~15 entries at φ = 0.45: the capacity
+  // follows the longest list with a quarter to spare (issue #26, memory), at the start and at each
+  // renumbering. Only the layout changes: every list keeps its entries in their order.
+  std::uint32_t longest = 0;
+  for (const Kinematics& k : k_) longest = std::max(longest, k.list_count);
+  const std::uint32_t cap = std::max<std::uint32_t>(8, (longest + longest / 4 + 4 + 3) & ~3u);
+  if (cap < cap_) relayout_lists(cap);
 }
 
 std::uint32_t Simulation::find_neighbours(std::uint32_t i) {

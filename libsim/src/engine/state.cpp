@@ -61,6 +61,7 @@ void Simulation::reorder() {
       }
     }
     list_.swap(lists);
+    fit_list_capacity();
   }
   grid_.rebuild();
   calendar_.assign(times);

@@ -204,6 +204,8 @@ class Simulation {
   }
   void list_remove(std::uint32_t i, std::uint32_t j);
   void grow_list_capacity();
+  void fit_list_capacity();
+  void relayout_lists(std::uint32_t cap);
   void process_segment();
   void process_sample();
   /// Renews i's neighbour list about a list centre at r (lists mode), appending to `added` (if
