@@ -349,6 +349,10 @@ int cmd_sweep(const SweepOptions& o) {
   if (o.slurm) return sweep_slurm(o, runs);
   if (o.dry_run) return sweep_estimate(o, spec, runs);
   if (dynamic) return sweep_dynamic(o, spec, runs);
+  // From the shard's mark on, SIGINT and SIGTERM stop through the normal path (the mark is
+  // removed on the way out; the default action would leave it behind for the next shard to clear).
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
   const auto mark = lfo::run::claim_sweep_folder(spec, root, o.force, shard);
   if (mark && !mark->warning().empty()) std::cerr << "lfo-sim: warning: " << mark->warning() << "\n";
   lfo::run::SweepPlan plan = lfo::run::plan_sweep(spec, runs, root, shard, o.force);
