@@ -112,9 +112,13 @@ void Profile::add(double z, double vx, double vy, double vz, double Iw2, bool wi
   b.vx += vx, b.vy += vy, b.vz += vz;
   b.v2 += vx * vx + vy * vy + vz * vz;
   b.Iw2 += Iw2;
+  // The sphere's share of bins k1..k2 as differences of F at the bins' edges (slab.hpp): one
+  // division-free cubic per inner edge; the outer edges lie beyond the sphere, F(∓a).
+  double below = sphere_volume_below(-kRadius);
   for (std::int64_t m = k1; m <= k2; ++m) {
-    const double z1 = origin_ + static_cast<double>(m) * bin_;
-    bins_[static_cast<std::size_t>(m - first_)].volume += slab_volume(z, z1, z1 + bin_);
+    const double above = m == k2 ? sphere_volume_below(kRadius) : sphere_volume_below(origin_ + static_cast<double>(m + 1) * bin_ - z);
+    bins_[static_cast<std::size_t>(m - first_)].volume += std::max(0.0, above - below);
+    below = above;
   }
 }
 
