@@ -37,7 +37,8 @@ void PhaseObserver::sample(const SampleView& s) {
     const Vec3 &r = s.r[i], &v = s.v[i], &om = s.w[i];
     kinetic += 0.5 * norm2(v) + 0.5 * inertia_ * norm2(om);
     const double zf = r.z - w.z;  // floor frame
-    slab += slab_volume(zf, kRadius, kRadius + 2.0);
+    // The sphere's share of the slab z' ∈ [a, a + 2], division-free (slab.hpp).
+    slab += std::max(0.0, sphere_volume_below(kRadius + 2.0 - zf) - sphere_volume_below(kRadius - zf));
     const auto ix = static_cast<std::size_t>(std::clamp(static_cast<std::int32_t>(std::floor(r.x / bin_)), 0, nx_ - 1));
     const auto iz = static_cast<std::size_t>(std::max(0.0, std::floor(zf / bin_)));
     const std::size_t idx = iz * static_cast<std::size_t>(nx_) + ix;
