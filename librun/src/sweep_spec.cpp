@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "lfo/base/hash.hpp"
+#include "lfo/run/folder.hpp"
 #include "lfo/sim/config.hpp"
 
 namespace lfo::run {
@@ -56,11 +57,13 @@ std::vector<std::int64_t> parse_seeds(const SweepSpec& s, const toml::node& n) {
       out.push_back(e.as_integer()->get());
     }
   } else if (const auto* str = n.as_string()) {
-    long long lo = -1, hi = -1;
-    char extra = 0;
-    if (std::sscanf(str->get().c_str(), "%lld-%lld%c", &lo, &hi, &extra) != 2 || lo < 0 || hi < lo || hi - lo > 100000)
-      fail(s, "seeds = \"" + str->get().substr(0, 40) + "\": allowed a range \"A-B\" with 0 ≤ A ≤ B (at most 100001 seeds)");
-    for (long long k = lo; k <= hi; ++k) out.push_back(k);
+    // The text --seeds takes: "1-10", "1,3,5", "7" or a mix (one parser for both).
+    if (str->get().size() > 4096) fail(s, "seeds: a text of " + std::to_string(str->get().size()) + " characters; allowed \"A-B\", \"A,B,C\" or a mix, at most 4096");
+    try {
+      out = lfo::run::parse_seeds(str->get(), "seeds =");
+    } catch (const BadInput& e) {
+      fail(s, e.what());
+    }
   } else if (const auto* i = n.as_integer()) {
     if (i->get() < 0) fail(s, "seeds: allowed integers ≥ 0");
     out.push_back(i->get());

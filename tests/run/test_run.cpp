@@ -314,3 +314,28 @@ TEST(Runner, AStopLeavesTheRestOfAWalkInterruptedNotFailed) {
   EXPECT_EQ(jobs[1]->result(), Outcome::interrupted) << jobs[1]->error;
   EXPECT_EQ(exit_status(jobs), 75);
 }
+
+TEST(Seeds, ASpecTakesTheTextTheFlagTakes) {
+  // A spec's `seeds` string is read by the --seeds parser: a single seed, lists and ranges mixed;
+  // the same refusals (a reversed range, a repeat), named by the spec's file.
+  const fs::path dir = scratch("seeds-spec");
+  fs::create_directories(dir);
+  const fs::path file = dir / "spec.toml";
+  auto seeds_of = [&](const std::string& text) {
+    std::ofstream(file) << "seeds = " << text << "\n[grid]\ndrive.strength = [64.0]\n";
+    return read_sweep_spec(file).seeds;
+  };
+  EXPECT_EQ(seeds_of("\"7\""), (std::vector<std::int64_t>{7}));
+  EXPECT_EQ(seeds_of("\"1-3,9\""), (std::vector<std::int64_t>{1, 2, 3, 9}));
+  EXPECT_EQ(seeds_of("[4, 2]"), (std::vector<std::int64_t>{4, 2}));
+  for (const std::string bad : {"\"3-1\"", "\"1,1\"", "\"x\"", "\"\""}) {
+    try {
+      seeds_of(bad);
+      ADD_FAILURE() << bad << " was accepted";
+    } catch (const lfo::Error& e) {
+      EXPECT_EQ(e.kind(), lfo::ErrorKind::sweep_spec) << bad;
+      EXPECT_NE(std::string(e.what()).find(file.string()), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("seeds ="), std::string::npos) << e.what();
+    }
+  }
+}

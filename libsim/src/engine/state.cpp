@@ -323,7 +323,8 @@ double Simulation::speed_limit() const { return speed_bound(params_, grid_.oz + 
 
 std::size_t Simulation::memory_bytes() const {
   auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
-  return bytes(k_) + bytes(ncoll_) + bytes(t_last_) + bytes(w_) + bytes(book_) + bytes(R_) + bytes(list_) + bytes(riding_) + bytes(ride_) + grid_.memory_bytes() +
+  return bytes(k_) + bytes(ncoll_) + bytes(t_last_) + bytes(w_) + bytes(id_) + bytes(slot_of_) + bytes(book_) + bytes(R_) + bytes(list_) + bytes(riding_) +
+         bytes(ride_) + bytes(candidates_) + bytes(old_list_) + bytes(added_) + bytes(support_normals_) + grid_.memory_bytes() +
          calendar_.memory_bytes();
 }
 
