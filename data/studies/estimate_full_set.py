@@ -30,7 +30,12 @@ def main():
     for sec in ("set", "grid"):
         s[sec] = flat(s.get(sec, {}))
     seeds = s["seeds"]
-    nseeds = len(seeds) if isinstance(seeds, list) else int(seeds.split("-")[1]) - int(seeds.split("-")[0]) + 1
+    if isinstance(seeds, list):
+        nseeds = len(seeds)
+    elif isinstance(seeds, int):
+        nseeds = 1
+    else:  # "1-10", "7", "1-3,9" (the text --seeds takes)
+        nseeds = sum(int(p.split("-")[1]) - int(p.split("-")[0]) + 1 if "-" in p else 1 for p in seeds.split(","))
     full_periods = s["set"]["run.periods"] + s["set"].get("run.transient_periods", 0)
     cost = {}  # (lx, S) -> core-seconds per period
     for summ in glob.glob(os.path.join(quick, "*", "seed-*", "summary.json")):
