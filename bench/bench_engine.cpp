@@ -68,7 +68,13 @@ void report(benchmark::State& state, const Simulation& sim, const Statistics& at
   state.counters["collisions_per_s"] = benchmark::Counter(static_cast<double>(s.collisions() - at_start.collisions()), benchmark::Counter::kIsRate);
   state.counters["events_per_s"] = benchmark::Counter(static_cast<double>(s.events - at_start.events), benchmark::Counter::kIsRate);
   if (period > 0) state.counters["periods_per_s"] = benchmark::Counter((sim.time() - t0) / period, benchmark::Counter::kIsRate);
-  state.counters["bytes_per_particle"] = static_cast<double>(sim.memory_bytes()) / static_cast<double>(sim.size());
+  const double n = static_cast<double>(sim.size());
+  state.counters["bytes_per_particle"] = static_cast<double>(sim.memory_bytes()) / n;
+  // Where the bytes go (issue #26's memory target), per particle.
+  const MemoryUse m = sim.memory_use();
+  state.counters["B_lists"] = static_cast<double>(m.lists) / n;
+  state.counters["B_calendar"] = static_cast<double>(m.calendar) / n;
+  state.counters["B_particles"] = static_cast<double>(m.kinematics + m.bookkeeping + m.spins) / n;
 }
 
 void BM_Column(benchmark::State& state) {

@@ -321,11 +321,19 @@ void Simulation::validate_statistics() const {
 
 double Simulation::speed_limit() const { return speed_bound(params_, grid_.oz + (grid_.nz + 1) * grid_.hz); }
 
-std::size_t Simulation::memory_bytes() const {
+MemoryUse Simulation::memory_use() const {
   auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
-  return bytes(k_) + bytes(ncoll_) + bytes(t_last_) + bytes(w_) + bytes(id_) + bytes(slot_of_) + bytes(book_) + bytes(R_) + bytes(list_) + bytes(riding_) +
-         bytes(ride_) + bytes(candidates_) + bytes(old_list_) + bytes(added_) + bytes(support_normals_) + grid_.memory_bytes() +
-         calendar_.memory_bytes();
+  MemoryUse m;
+  m.kinematics = bytes(k_);
+  m.bookkeeping = bytes(book_) + bytes(ncoll_) + bytes(t_last_) + bytes(id_) + bytes(slot_of_);
+  m.spins = bytes(w_);
+  m.lists = bytes(R_) + bytes(list_) + bytes(candidates_) + bytes(old_list_);
+  m.cells = grid_.memory_bytes();
+  m.calendar = calendar_.memory_bytes();
+  m.riding = bytes(riding_) + bytes(ride_) + bytes(added_) + bytes(support_normals_);
+  return m;
 }
+
+std::size_t Simulation::memory_bytes() const { return memory_use().total(); }
 
 }  // namespace lfo::sim

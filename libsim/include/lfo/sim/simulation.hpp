@@ -51,6 +51,18 @@ inline constexpr std::size_t kEventTypes = static_cast<std::size_t>(EventType::c
 std::string_view to_string(EventType t);
 
 /// Energy bookkeeping (physics.md §4.5, §9.5): E(t) − E(0) = wall_work − dissipation + guard_work.
+/// The engine's heap memory by part [bytes] (Simulation::memory_use).
+struct MemoryUse {
+  std::size_t kinematics = 0;   ///< positions, velocities, local times (64 B a particle)
+  std::size_t bookkeeping = 0;  ///< predicted events, collision counters, TC clocks, renumbering maps
+  std::size_t spins = 0;        ///< angular velocities
+  std::size_t lists = 0;        ///< neighbour lists and their centres
+  std::size_t cells = 0;        ///< the cell grid
+  std::size_t calendar = 0;     ///< the event calendar
+  std::size_t riding = 0;       ///< riders' flags, offsets and scratch
+  std::size_t total() const { return kinematics + bookkeeping + spins + lists + cells + calendar + riding; }
+};
+
 struct EnergyBudget {
   double initial = 0.0;      ///< E(0) = Σ ½ m v² + ½ I w² + m g z
   double wall_work = 0.0;    ///< Σ v_w Δp_z over wall contacts (work done by the moving box)
@@ -159,8 +171,10 @@ class Simulation {
   /// grid's current top): what a restored state and the observers' sums are checked against.
   double speed_limit() const;
 
-  /// Heap memory held by the engine's state [bytes] (particles, lists, cells, calendar).
+  /// Heap memory held by the engine's state [bytes] (particles, lists, cells, calendar), in all
+  /// and by part (bench/ reports both per particle).
   std::size_t memory_bytes() const;
+  MemoryUse memory_use() const;
 
   /// The next event's time (tests and progress reports).
   double next_event_time() const { return calendar_.top_time(); }
