@@ -36,31 +36,6 @@ Params hard_spheres(std::int64_t n, double phi) {
                       smooth, "bench");
 }
 
-void BM_ElasticHardSpheres(benchmark::State& state) {
-  const std::int64_t n = state.range(0);
-  Params p = hard_spheres(n, 0.45);
-  if (state.range(1) > 0) p.engine.neighbour_shell = 0.01 * static_cast<double>(state.range(1));
-  if (state.range(1) < 0) p.engine.neighbours = NeighbourSearch::cells;
-  Simulation sim(p);
-  // Equilibrate: ~20 collisions per particle melt the lattice (5 for N > 32000, to keep the
-  // scaling runs short; the lattice melts within a few).
-  const std::int64_t per = n > 32000 ? 5 : 20;
-  while (sim.statistics().pair_collisions < static_cast<std::uint64_t>(per * n)) sim.advance_to(sim.time() + 0.05);
-  const std::uint64_t c0 = sim.statistics().pair_collisions, e0 = sim.statistics().events;
-  for (auto _ : state) sim.advance_to(sim.time() + 0.02);  // ≈ 0.6 collisions per particle
-  const double coll = static_cast<double>(sim.statistics().pair_collisions - c0);
-  state.counters["collisions_per_s"] = benchmark::Counter(coll, benchmark::Counter::kIsRate);
-  state.counters["events_per_s"] =
-      benchmark::Counter(static_cast<double>(sim.statistics().events - e0), benchmark::Counter::kIsRate);
-  state.counters["bytes_per_particle"] = static_cast<double>(sim.memory_bytes()) / static_cast<double>(n);
-}
-// Args: N, neighbour-list shell in 0.01 d (0: default; -1: cells).
-BENCHMARK(BM_ElasticHardSpheres)->Args({4000, 0})->Args({32000, 0})->Unit(benchmark::kMillisecond)->MinTime(min_time(3.0));
-BENCHMARK(BM_ElasticHardSpheres)->Name("BM_ElasticHardSpheres_Search")->Args({4000, -1})->Args({4000, 30})->Args({4000, 40})
-    ->Args({4000, 50})->Args({4000, 60})->Args({4000, 70})->Unit(benchmark::kMillisecond)->MinTime(min_time(2.0));
-BENCHMARK(BM_ElasticHardSpheres)->Name("BM_ElasticHardSpheres_Scaling")->Args({1000, 0})->Args({10000, 0})->Args({100000, 0})
-    ->Args({1000000, 0})->Unit(benchmark::kMillisecond)->MinTime(min_time(3.0));
-
 /// The counters every case of the suite reports (issue #26): collisions/s, events/s, periods/s
 /// when driven, and the engine's bytes per particle.
 void report(benchmark::State& state, const Simulation& sim, const Statistics& at_start, double t0, double period) {
@@ -76,6 +51,27 @@ void report(benchmark::State& state, const Simulation& sim, const Statistics& at
   state.counters["B_calendar"] = static_cast<double>(m.calendar) / n;
   state.counters["B_particles"] = static_cast<double>(m.kinematics + m.bookkeeping + m.spins) / n;
 }
+
+void BM_ElasticHardSpheres(benchmark::State& state) {
+  const std::int64_t n = state.range(0);
+  Params p = hard_spheres(n, 0.45);
+  if (state.range(1) > 0) p.engine.neighbour_shell = 0.01 * static_cast<double>(state.range(1));
+  if (state.range(1) < 0) p.engine.neighbours = NeighbourSearch::cells;
+  Simulation sim(p);
+  // Equilibrate: ~20 collisions per particle melt the lattice (5 for N > 32000, to keep the
+  // scaling runs short; the lattice melts within a few).
+  const std::int64_t per = n > 32000 ? 5 : 20;
+  while (sim.statistics().pair_collisions < static_cast<std::uint64_t>(per * n)) sim.advance_to(sim.time() + 0.05);
+  const Statistics s0 = sim.statistics();
+  for (auto _ : state) sim.advance_to(sim.time() + 0.02);  // ≈ 0.6 collisions per particle
+  report(state, sim, s0, 0.0, 0.0);
+}
+// Args: N, neighbour-list shell in 0.01 d (0: default; -1: cells).
+BENCHMARK(BM_ElasticHardSpheres)->Args({4000, 0})->Args({32000, 0})->Unit(benchmark::kMillisecond)->MinTime(min_time(3.0));
+BENCHMARK(BM_ElasticHardSpheres)->Name("BM_ElasticHardSpheres_Search")->Args({4000, -1})->Args({4000, 30})->Args({4000, 40})
+    ->Args({4000, 50})->Args({4000, 60})->Args({4000, 70})->Unit(benchmark::kMillisecond)->MinTime(min_time(2.0));
+BENCHMARK(BM_ElasticHardSpheres)->Name("BM_ElasticHardSpheres_Scaling")->Args({1000, 0})->Args({10000, 0})->Args({100000, 0})
+    ->Args({1000000, 0})->Unit(benchmark::kMillisecond)->MinTime(min_time(3.0));
 
 void BM_Column(benchmark::State& state) {
   // The default column (data/configs/column.toml): N = 300, A = 1, S = 400, paper parameters.
