@@ -74,7 +74,7 @@ ParticleStates initial_state(const Params& p) {
   }
   const double sv = std::sqrt(p.init.temperature);  // m = 1: variance T per component
   for (auto& v : st.v) v = Vec3{sv * rng.normal(), sv * rng.normal(), sv * rng.normal()};
-  const double inertia = p.particles.inertia_factor * kRadius * kRadius;  // I = q m a²
+  const double inertia = moment_of_inertia(p);
   const double sw = std::sqrt(p.init.rotational_temperature / inertia);
   for (auto& w : st.w) w = Vec3{sw * rng.normal(), sw * rng.normal(), sw * rng.normal()};
 

@@ -135,7 +135,7 @@ void resolve(Params& p) {
   // (speed_bound; 10 standard deviations): init.rotational_temperature = 1e300 passed check and
   // ended in a Zeno loop at the first collisions (tests/fuzz).
   {
-    const double v_cap = 0.1 * speed_bound(p, 0.0), inertia = p.particles.inertia_factor * kRadius * kRadius;
+    const double v_cap = 0.1 * speed_bound(p, 0.0), inertia = moment_of_inertia(p);
     if (!(p.init.temperature <= v_cap * v_cap))
       fail("init.temperature = " + num(p.init.temperature) + ": allowed ≤ " + num(v_cap * v_cap) +
            " d²/t_g² (speeds far below the engine's bound " + num(10 * v_cap) + " d/t_g)");

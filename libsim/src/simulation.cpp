@@ -45,7 +45,7 @@ void Simulation::init(const ParticleStates& state, double t0) {
   const Params& p = params_;
   drive_ = Drive(p.drive.shape, p.drive.amplitude, p.derived.omega);
   g_ = p.gravity.g;
-  inertia_ = p.particles.inertia_factor * kRadius * kRadius;
+  inertia_ = moment_of_inertia(p);
   pair_law_ = {p.collision.e_n, p.collision.beta0, p.collision.mu, p.particles.inertia_factor, p.particles.rough};
   wall_law_ = {p.wall_collision.e_n, p.wall_collision.beta0, p.wall_collision.mu, p.particles.inertia_factor,
                p.particles.rough};

@@ -80,7 +80,7 @@ wait "$a"; ra=$?; wait "$b"; rb=$?
 cat mixa.txt mixb.txt | grep -q "holds a sweep of another spec" || fail "the refused one does not say why: $(cat mixa.txt mixb.txt)"
 # A dead writer's temporary file is gone after a successful resume.
 "$SIM" run --out tmpf --set run.periods=20000 --set run.transient_periods=5 --quiet & p=$!
-for _ in $(seq 100); do [ -f tmpf/checkpoint.bin ] && break; sleep 0.05; done
+wait_until 10 test -f tmpf/checkpoint.bin
 sleep 0.3; kill -KILL "$p"; wait "$p" 2>/dev/null
 [ -f tmpf/checkpoint.bin ] || "$SIM" run --out tmpf --set run.periods=20000 --set run.transient_periods=5 --set run.checkpoint_interval=0 --quiet --force 2>/dev/null
 printf 'partial' > tmpf/.run.h5.99999.tmp
@@ -124,7 +124,7 @@ import h5py; f = h5py.File('forged/run.h5', 'r+'); f['series/n_below'][3] = -1; 
 expect2 "/series/n_below[3] is not a count within 0 … n" "$MODEL" fit forged
 # A checkpoint with bytes appended is called so, not "truncated" (item 8).
 "$SIM" run --out app --set run.periods=20000 --set run.transient_periods=5 --quiet & p=$!
-for _ in $(seq 100); do [ -f app/checkpoint.bin ] && break; sleep 0.05; done
+wait_until 10 test -f app/checkpoint.bin
 kill -TERM "$p"; wait "$p"
 printf 'extra' >> app/checkpoint.bin
 expect2 "5 bytes after the checkpoint's payload" "$SIM" resume app
@@ -138,9 +138,9 @@ run.transient_periods = 5.0
 drive.strength = [100.0]
 SPEC
 "$SIM" sweep long.toml --out two --shard 0/2 --quiet 2> two_a.txt & a=$!
-for _ in $(seq 100); do ls two/.lfo-shard.* >/dev/null 2>&1 && break; sleep 0.05; done
+wait_until 10 compgen -G 'two/.lfo-shard.*'
 "$SIM" sweep long.toml --out two --shard 0/3 --quiet 2> two_b.txt & b=$!
-for _ in $(seq 100); do [ -s two_b.txt ] && break; sleep 0.05; done
+wait_until 30 test -s two_b.txt
 kill -TERM "$a" "$b"; wait "$a"; wait "$b"
 grep -q "warning: shard 0/3 runs beside shard 0/2" two_b.txt || fail "shards of two counts at once: no warning: $(cat two_b.txt)"
 ! grep -q warning two_a.txt || fail "the first shard warned: $(cat two_a.txt)"

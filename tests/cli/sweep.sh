@@ -27,7 +27,7 @@ grep -q '"particles.filling": 10.0' whole/sweep.json || fail "the manifest lacks
 # Killed mid-way, then the same command again: the same bits.
 "$SIM" sweep spec.toml --out killed --jobs 2 --quiet &
 pid=$!
-for _ in $(seq 200); do [ "$(find killed -name checkpoint.bin 2>/dev/null | wc -l)" -ge 1 ] && break; sleep 0.02; done
+POLL=0.02 wait_until 10 found 1 killed checkpoint.bin
 sleep 0.3
 kill -9 "$pid"; wait "$pid" 2>/dev/null
 [ "$(find killed -name summary.json | wc -l)" -lt 8 ] || fail "the sweep finished before the kill; use longer runs"

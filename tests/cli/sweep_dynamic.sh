@@ -115,7 +115,7 @@ term_after 1 "$SIM" sweep st.toml --out st --shard 1/2 --jobs 3; rc=$?
 printf 'not a checkpoint' > st/periods-20000.0/seed-0002/checkpoint.bin
 "$SIM" resume st/periods-20000.0/seed-0002 --quiet 2>/dev/null; rc=$?
 [ "$rc" -eq 2 ] || fail "a corrupt checkpoint resumed with exit $rc, not 2"
-for _ in $(seq 100); do grep -q "^$live " st/periods-20000.0/seed-0001/.lfo-lock 2>/dev/null && break; sleep 0.05; done
+wait_until 10 grep -q "^$live " st/periods-20000.0/seed-0001/.lfo-lock
 "$SIM" sweep --status st --json > status.json || fail "sweep --status failed"
 "$SIM" sweep --status st > status.txt || fail "sweep --status (text) failed"
 kill -TERM "$live"; wait "$live"

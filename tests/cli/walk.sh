@@ -55,7 +55,7 @@ cmp -s "whole/${steps[1]}/seed-0001/final_state.bin" "whole/${steps[3]}/seed-000
 # Killed mid-way, then the same command again: the same final states as the uninterrupted walk.
 "$SIM" sweep walk.toml --out killed --jobs 2 --quiet &
 pid=$!
-for _ in $(seq 400); do [ "$(find killed -name summary.json 2>/dev/null | wc -l)" -ge 3 ] && break; sleep 0.01; done
+POLL=0.01 wait_until 10 found 3 killed summary.json
 kill -9 "$pid"; wait "$pid" 2>/dev/null
 [ "$(find killed -name summary.json | wc -l)" -lt 10 ] || fail "the walk finished before the kill; use longer runs"
 "$SIM" sweep walk.toml --out killed --jobs 2 --quiet || fail "the re-run walk failed"

@@ -19,7 +19,7 @@ expect_rc() {  # expected-rc needle command...
 # Two writers: a live run holds the folder.
 "$SIM" run --out "$WORK/live" --quiet --set run.periods=100000 --set run.checkpoint_interval=0 &
 pid=$!
-for _ in $(seq 50); do [ -f "$WORK/live/config.toml" ] && break; sleep 0.1; done
+wait_until 10 test -f "$WORK/live/config.toml" || true  # (the refusals below say what is wrong)
 sleep 0.3
 expect_rc 2 "PID $pid" "$SIM" run --out "$WORK/live" --force "${short[@]}"
 expect_rc 2 "PID $pid" "$SIM" resume "$WORK/live"
@@ -33,7 +33,7 @@ expect_rc 2 "seed 1 is given twice" "$SIM" run --out "$WORK/dup" --seeds 1,2,1 "
 "$SIM" run --out "$WORK/ref" --seeds 3-4 --jobs 2 "${short[@]}"
 "$SIM" run --out "$WORK/e" --seeds 3 "${short[@]}" --set run.periods=300 &
 pid=$!
-for _ in $(seq 100); do [ -f "$WORK/e/seed-0003/checkpoint.bin" ] && break; sleep 0.05; done
+wait_until 10 test -f "$WORK/e/seed-0003/checkpoint.bin" || true
 kill -9 "$pid"; wait "$pid" 2>/dev/null || true
 [ -f "$WORK/e/seed-0003/checkpoint.bin" ] || { echo "member 3 has no checkpoint to resume from"; exit 1; }
 mkdir -p "$WORK/e/seed-0004"

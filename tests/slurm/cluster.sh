@@ -28,21 +28,25 @@ fresh "$WORK"; cd "$WORK"
 mkdir -p etc state spool log munge && chmod 700 munge
 head -c 1024 /dev/urandom > munge/munge.key && chmod 400 munge/munge.key
 PIDS=()
+queue_empty() { [ -z "$(squeue -h 2> /dev/null)" ]; }
+no_process() { ! pgrep -x "$1"; }
+gone() { ! kill -0 "$1" 2> /dev/null; }
+node_idle() { sinfo -h -o %t 2> /dev/null | grep -q idle; }
 cleanup() {
   # Jobs first (their processes are the daemons' children), then the daemons this test started.
   if [ -n "${SLURM_CONF:-}" ] && [ ${#PIDS[@]} -gt 1 ]; then
     scancel --quiet --user=root 2>/dev/null
-    for _ in $(seq 60); do [ -z "$(squeue -h 2>/dev/null)" ] && break; sleep 0.5; done
+    POLL=0.5 wait_until 30 queue_empty
   fi
-  for _ in $(seq 50); do pgrep -x slurmstepd >/dev/null || break; sleep 0.1; done  # the job steps end before their slurmd
+  POLL=0.1 wait_until 5 no_process slurmstepd  # the job steps end before their slurmd
   for p in "${PIDS[@]}"; do kill -TERM "$p" 2>/dev/null; done
-  for p in "${PIDS[@]}"; do for _ in $(seq 50); do kill -0 "$p" 2>/dev/null || break; sleep 0.1; done; kill -KILL "$p" 2>/dev/null; wait "$p" 2>/dev/null; done
+  for p in "${PIDS[@]}"; do POLL=0.1 wait_until 5 gone "$p"; kill -KILL "$p" 2>/dev/null; wait "$p" 2>/dev/null; done
 }
 trap cleanup EXIT
 munged -F -f --socket="$WORK/munge/munge.socket" --key-file="$WORK/munge/munge.key" --log-file="$WORK/log/munged.log" \
   --pid-file="$WORK/munge/munged.pid" --seed-file="$WORK/munge/munged.seed" > log/munged.out 2>&1 &
 PIDS+=($!)
-for _ in $(seq 50); do [ -S munge/munge.socket ] && break; sleep 0.1; done
+POLL=0.1 wait_until 5 test -S munge/munge.socket
 [ -S munge/munge.socket ] || skip "munged did not start: $(cat log/munged.out)"
 H=$(hostname)
 port=$((20000 + $$ % 20000))
@@ -82,10 +86,10 @@ PIDS+=($!)
 sleep 1
 slurmd -D -f "$SLURM_CONF" > log/slurmd.out 2>&1 &
 PIDS+=($!)
-for _ in $(seq 60); do sinfo -h -o %t 2>/dev/null | grep -q idle && break; sleep 0.5; done
+POLL=0.5 wait_until 30 node_idle
 sinfo -h -o %t 2>/dev/null | grep -q idle || skip "the single-node SLURM did not come up: $(tail -3 log/slurmctld.log log/slurmd.log 2>/dev/null)"
 export PATH="$(dirname "$SIM"):$PATH"
-wait_empty() { for _ in $(seq "${1:-240}"); do [ -z "$(squeue -h)" ] && return 0; sleep 0.5; done; fail "jobs still queued: $(squeue)"; }
+wait_empty() { POLL=0.5 wait_until "${1:-120}" queue_empty || fail "jobs still queued: $(squeue)"; }
 
 cat > spec.toml <<'SPEC'
 seeds = "1-2"
@@ -102,9 +106,8 @@ jid=$(sbatch --parsable --array=0-1 --export=ALL,SPEC=spec.toml,OUT=sw --output=
   fail "sbatch of the documented array failed"
 # Cancel the array once both tasks have started a run (their logs say so), mid-run: every running
 # run checkpoints, each task says it is resumable (and, cancelled, is not requeued).
-for _ in $(seq 300); do
-  [ "$(cat log/task-"${jid}"_*.log 2>/dev/null | grep -c ": started")" -ge 2 ] && break; sleep 0.05
-done
+both_started() { [ "$(cat log/task-"${jid}"_*.log 2> /dev/null | grep -c ": started")" -ge 2 ]; }
+wait_until 15 both_started
 sleep 0.5
 scancel "$jid"
 wait_empty

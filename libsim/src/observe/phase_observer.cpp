@@ -15,7 +15,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 }  // namespace
 
 PhaseObserver::PhaseObserver(const Params& p)
-    : p_(p), inertia_(p.particles.inertia_factor * kRadius * kRadius), bin_(p.output.field_bin),
+    : p_(p), inertia_(moment_of_inertia(p)), bin_(p.output.field_bin),
       window_(p.derived.phase_window), nx_(field_columns(p)),
       phi_bot_sum_(kPhaseBins, 0.0), phi_bot_n_(kPhaseBins, 0) {
   kinetic_.reserve(static_cast<std::size_t>(p.derived.samples));

@@ -148,7 +148,7 @@ void Profile::restore(const io::SectionReader& r, const std::string& name, const
 }
 
 ProfilesObserver::ProfilesObserver(const Params& p)
-    : inertia_(p.particles.inertia_factor * kRadius * kRadius), area_(p.box.lx * p.box.ly) {
+    : inertia_(moment_of_inertia(p)), area_(p.box.lx * p.box.ly) {
   const double A = p.drive.shape == DriveShape::none ? 0.0 : p.drive.amplitude;
   // Lab bins start at the lowest floor position; floor-frame bins at the floor.
   lab_ = Profile(p.output.profile_bin, -A);

@@ -10,7 +10,7 @@ namespace lfo::sim::observe {
 
 SnapshotObserver::SnapshotObserver(const Params& p, std::filesystem::path dir)
     : dir_(std::move(dir)), start_(p.derived.transient), interval_(p.derived.snapshot_interval),
-      inertia_(p.particles.inertia_factor * kRadius * kRadius) {}
+      inertia_(moment_of_inertia(p)) {}
 
 void SnapshotObserver::sample(const SampleView& s) {
   const double dts = interval_;

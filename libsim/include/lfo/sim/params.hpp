@@ -230,6 +230,8 @@ double grid_height_cap(const Params& p);
 /// `top`: far above what the drive and a fall from `top` give (a forged 10^300 would carry a
 /// particle out of every range before its next event). Spins: 10^3 times this, in 1/t_g.
 double speed_bound(const Params& p, double top);
+/// A sphere's moment of inertia I = q m a² [m d²] (q = particles.inertia_factor, m = 1).
+inline double moment_of_inertia(const Params& p) { return p.particles.inertia_factor * kRadius * kRadius; }
 
 /// For running the configured window to its end (lfo-sim check, run, resume): refuses a t_end at
 /// which double precision no longer resolves 1% of collision.tc (physics.md §5). Not part of

@@ -13,7 +13,7 @@ namespace lfo::sim::observe {
 
 class MomentsObserver final : public Observer {
  public:
-  explicit MomentsObserver(const Params& p) : inertia_(p.particles.inertia_factor * kRadius * kRadius) {}
+  explicit MomentsObserver(const Params& p) : inertia_(moment_of_inertia(p)) {}
   void sample(const SampleView& s) override;
   void save(io::SectionWriter& w) const override;
   void restore(const io::SectionReader& r, const RestoreContext& c) override;
