@@ -165,6 +165,48 @@ TEST(Observers, ZcmAndTwoPhaseCountsOfAConstructedColumn) {
   EXPECT_EQ(count, 5.0);
 }
 
+TEST(Observers, SolidCountsEqualTheSortedScanOnHardColumns) {
+  // n_solid (physics.md §6.6) is computed from buckets of the smallest gap's width instead of a
+  // sort (series.cpp): it must equal the definition — the heights above z_cm in order, counted up
+  // to the first step > gap — exactly, for every gap. 3000 columns of 1–300 heights: uniform ones,
+  // ones on lattices of 0.25 and 0.75 d (steps exactly equal to a gap, ties, heights on the
+  // buckets' edges) and sparse ones, z_cm drawn among and between them; an exact count, so no
+  // tolerance.
+  const Params p = parse_config(kStill, std::vector<std::string>{"output.g_free=[1.0, 0.75, 1.5]"});
+  ASSERT_EQ(p.output.g_free, (std::vector<double>{1.0, 0.75, 1.5}));
+  observe::SeriesObserver series(p);
+  std::mt19937_64 rng(2026);
+  const Statistics stats;
+  std::vector<std::int32_t> expected;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const auto n = std::uniform_int_distribution<int>(1, 300)(rng);
+    const int kind = trial % 4;
+    std::vector<Vec3> r(static_cast<std::size_t>(n)), v(r.size()), w(r.size());
+    for (Vec3& x : r) {
+      const double u = std::uniform_real_distribution<double>(0.0, 1.0)(rng);
+      // 0: a column 40 d high; 1, 2: lattices of 0.25 and 0.75 d; 3: spread over 10⁴ d (more
+      // buckets than the counting allows: the sorted scan itself).
+      x.z = kind == 0 ? 40.0 * u : kind == 1 ? 0.25 * std::floor(120.0 * u) : kind == 2 ? 0.75 * std::floor(40.0 * u) : 1e4 * u;
+    }
+    const double z_cm = (trial / 4) % 2 ? r[static_cast<std::size_t>(trial) % r.size()].z : std::uniform_real_distribution<double>(0.0, 20.0)(rng);
+    series.sample(observe::SampleView{0.0, {}, r, v, w, z_cm, false, stats});
+    std::vector<double> above;
+    for (const Vec3& x : r)
+      if (x.z > z_cm) above.push_back(x.z);
+    std::sort(above.begin(), above.end());
+    for (double gap : p.output.g_free) {
+      double prev = z_cm;
+      std::int32_t solid = 0;
+      for (double h : above) {
+        if (h - prev > gap) break;
+        prev = h, ++solid;
+      }
+      expected.push_back(solid);
+    }
+  }
+  EXPECT_EQ(series.n_solid(), expected);
+}
+
 TEST(Observers, UniformGasGivesFlatProfiles) {
   // An elastic gas in a periodic box without gravity: n(z) is flat. With N = 500 over 20 bins
   // of 1 d and 400 samples the relative scatter per bin is ≈ √(20/(500·400·τ_c/Δt)) ≲ 3%; 10%

@@ -33,15 +33,58 @@ void SeriesObserver::sample(const SampleView& s) {
     if (r.z < s.z_cm) ++below;
     else if (r.z > s.z_cm) heights_.push_back(r.z);
   }
-  std::sort(heights_.begin(), heights_.end());
   n_below_.push_back(below);
+  count_solid(s.z_cm);
+}
+
+void SeriesObserver::count_solid_sorted(double z_cm) {
+  // n_solid by definition: the heights above z_cm in order, counted up to the first step > gap.
+  std::sort(heights_.begin(), heights_.end());
   for (double gap : g_free_) {
-    double prev = s.z_cm;
+    double prev = z_cm;
     std::int32_t solid = 0;
     for (double h : heights_) {
       if (h - prev > gap) break;
       prev = h;
       ++solid;
+    }
+    n_solid_.push_back(solid);
+  }
+}
+
+void SeriesObserver::count_solid(double z_cm) {
+  // The same counts without the sort (which was most of the series' cost in the observed column):
+  // the heights go into buckets of the smallest gap's width, by a monotone index, so every
+  // bucket's heights lie below the next one's. Where a bucket spans at most the smallest gap
+  // (hi − lo ≤ g, exact: rounding is monotone, so no step inside it exceeds hi − lo), no chain
+  // breaks inside it, and the sorted scan's steps that can break are those between consecutive
+  // non-empty buckets, lo − (the previous bucket's hi): checked exactly as the scan checks them.
+  // A bucket wider than g (rounding at its edge) or too many buckets: the sorted scan.
+  if (g_free_.empty()) return;
+  if (heights_.empty()) {
+    n_solid_.insert(n_solid_.end(), g_free_.size(), 0);
+    return;
+  }
+  const double g = *std::min_element(g_free_.begin(), g_free_.end()), inv = 1.0 / g;
+  const double top = *std::max_element(heights_.begin(), heights_.end());
+  const double span = (top - z_cm) * inv;
+  if (!(span < static_cast<double>(4 * heights_.size() + 64))) return count_solid_sorted(z_cm);
+  const auto nb = static_cast<std::size_t>(span) + 1;
+  buckets_.assign(nb, Bucket{std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(), 0});
+  for (double h : heights_) {
+    Bucket& b = buckets_[std::min(static_cast<std::size_t>((h - z_cm) * inv), nb - 1)];
+    b.lo = std::min(b.lo, h), b.hi = std::max(b.hi, h), ++b.count;
+  }
+  for (const Bucket& b : buckets_)
+    if (b.count > 0 && !(b.hi - b.lo <= g)) return count_solid_sorted(z_cm);
+  for (double gap : g_free_) {
+    double prev = z_cm;
+    std::int32_t solid = 0;
+    for (const Bucket& b : buckets_) {
+      if (b.count == 0) continue;
+      if (b.lo - prev > gap) break;
+      solid += b.count;
+      prev = b.hi;
     }
     n_solid_.push_back(solid);
   }

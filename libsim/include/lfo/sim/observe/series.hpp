@@ -40,6 +40,14 @@ class SeriesObserver final : public Observer {
   std::vector<double> g_free_;
   std::vector<std::int64_t> strobe_;
   std::vector<double> heights_;  // scratch
+  // n_solid's buckets of the heights above z_cm, the smallest gap wide (scratch; series.cpp).
+  struct Bucket {
+    double lo, hi;
+    std::int32_t count;
+  };
+  std::vector<Bucket> buckets_;
+  void count_solid(double z_cm);
+  void count_solid_sorted(double z_cm);
 };
 
 }  // namespace lfo::sim::observe
