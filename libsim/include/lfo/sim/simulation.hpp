@@ -50,7 +50,6 @@ enum class EventType : std::uint8_t {
 inline constexpr std::size_t kEventTypes = static_cast<std::size_t>(EventType::count);
 std::string_view to_string(EventType t);
 
-/// Energy bookkeeping (physics.md §4.5, §9.5): E(t) − E(0) = wall_work − dissipation + guard_work.
 /// The engine's heap memory by part [bytes] (Simulation::memory_use).
 struct MemoryUse {
   std::size_t kinematics = 0;   ///< positions, velocities, local times (64 B a particle)
@@ -63,6 +62,7 @@ struct MemoryUse {
   std::size_t total() const { return kinematics + bookkeeping + spins + lists + cells + calendar + riding; }
 };
 
+/// Energy bookkeeping (physics.md §4.5, §9.5): E(t) − E(0) = wall_work − dissipation + guard_work.
 struct EnergyBudget {
   double initial = 0.0;      ///< E(0) = Σ ½ m v² + ½ I w² + m g z
   double wall_work = 0.0;    ///< Σ v_w Δp_z over wall contacts (work done by the moving box)
