@@ -4,6 +4,8 @@
 // the first root of z_ball − z_w − a after the sample.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <numbers>
 
@@ -33,13 +35,18 @@ tc = 1e-6
 [run]
 duration = 1e9
 sample_interval = 1e9
+checkpoint_interval = 0
 )";
 
 /// The ball; `riding`: engine.riding's value ("auto", the default, or "true"/"false").
 Simulation ball(const char* shape, double gamma, double e, double tc, double t0, double z, double vz, const char* riding = "auto") {
-  const Params p = params(kBall, {std::string("drive.shape=") + shape, "drive.gamma=" + fmt(gamma, 17),
-                                  "collision.normal_restitution=" + fmt(e, 17), "collision.tc=" + fmt(tc, 17),
-                                  std::string("engine.riding=") + riding});
+  // A config refuses e_n < 0.001 (docs/config.md: many-particle columns at e_n = 0 end in a Zeno
+  // loop); the completely inelastic ball of T10 is the engine's law at e_n = 0 itself, set here on
+  // the resolved parameters of a config at 0.001.
+  Params p = params(kBall, {std::string("drive.shape=") + shape, "drive.gamma=" + fmt(gamma, 17),
+                            "collision.normal_restitution=" + fmt(std::max(e, 0.001), 17), "collision.tc=" + fmt(tc, 17),
+                            std::string("engine.riding=") + riding});
+  if (e < 0.001) p.collision.e_n = p.wall_collision.e_n = e;
   ParticleStates s;
   s.r = {{1.5, 1.5, z}};
   s.v = {{0.0, 0.0, vz}};
