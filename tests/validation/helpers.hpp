@@ -12,7 +12,11 @@
 
 namespace lfo::sim::validation {
 
+/// A validation config: `toml` with `sets` applied. The runs drive Simulation directly and never
+/// checkpoint, so run.checkpoint_interval is 0 (the default, 100, is refused beside their
+/// sample_interval of 1e9) unless a set says otherwise.
 inline Params params(const std::string& toml, std::vector<std::string> sets = {}) {
+  sets.insert(sets.begin(), "run.checkpoint_interval=0");
   return parse_config(toml, sets, "validation");
 }
 

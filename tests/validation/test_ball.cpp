@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-
 #include <cmath>
 #include <numbers>
 
@@ -35,7 +34,6 @@ tc = 1e-6
 [run]
 duration = 1e9
 sample_interval = 1e9
-checkpoint_interval = 0
 )";
 
 /// The ball; `riding`: engine.riding's value ("auto", the default, or "true"/"false").

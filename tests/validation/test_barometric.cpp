@@ -16,7 +16,7 @@ TEST(ValidationT11, BarometricProfileOfADiluteElasticGas) {
   // λ = 50. A 20×20 layer at z = 1 with speed √249 in random directions (½v² + g z = 125.5).
   // The gas is dilute: cells (with wide cells) beat neighbour lists here.
   const Params p = params("[box]\nlx=40.0\nly=40.0\n[particles]\nn=400\nrough=false\n[drive]\nshape='none'\n"
-                          "[collision]\nnormal_restitution=1.0\nfriction=0.0\n[run]\nduration=1e9\nsample_interval=1e9\ncheckpoint_interval=0\n"
+                          "[collision]\nnormal_restitution=1.0\nfriction=0.0\n[run]\nduration=1e9\nsample_interval=1e9\n"
                           "[engine]\nneighbours='cells'\ncell_size=4.0\n");
   ParticleStates s;
   Rng rng(2024);

@@ -21,7 +21,7 @@ struct Equilibrium {
 Equilibrium equilibrium(int n, double phi, const char* neighbours) {
   const Params p = params(bulk_toml(n, phi), {"particles.rough=false", "collision.normal_restitution=1.0",
                                                "collision.friction=0.0", "collision.tc=0.0", "run.duration=1e9",
-                                               "run.sample_interval=1e9", "run.checkpoint_interval=0", std::string("engine.neighbours=") + neighbours});
+                                               "run.sample_interval=1e9", std::string("engine.neighbours=") + neighbours});
   Simulation sim(p);
   const double chi = (1 - phi / 2) / std::pow(1 - phi, 3);
   const double rate = 4 * std::sqrt(std::numbers::pi) * (6 * phi / std::numbers::pi) * chi;  // ω_E at T = 1
@@ -80,7 +80,7 @@ TEST(ValidationT6, HaffsLawForSmoothInelasticSpheres) {
   for (const Case& c : {Case{0.10, 0.90}, Case{0.20, 0.98}}) {
     Simulation sim(params(bulk_toml(4000, c.phi), {"particles.rough=false", "collision.normal_restitution=" + fmt(c.e, 17),
                                                    "collision.friction=0.0", "collision.tc=1e-6", "run.duration=1e9",
-                                                   "run.sample_interval=1e9", "run.checkpoint_interval=0"}));
+                                                   "run.sample_interval=1e9"}));
     const double n = 4000;
     // Fit ln T against C over C ∈ [5, C(T = 0.1 T0)] by least squares.
     double sx = 0, sy = 0, sxx = 0, sxy = 0, m = 0, T = 1, mean_flow = 0;
@@ -124,7 +124,7 @@ TEST(ValidationT7, RoughSpheresHcsTemperatureRatio) {
       Simulation sim(params(bulk_toml(4000, 0.05),
                             {"collision.normal_restitution=" + fmt(c.e, 17), "collision.tangential_restitution=" + fmt(c.beta, 17),
                              "collision.friction=inf", "init.rotational_temperature=1.0", "init.seed=" + std::to_string(seed),
-                             "run.duration=1e9", "run.sample_interval=1e9", "run.checkpoint_interval=0"}));
+                             "run.duration=1e9", "run.sample_interval=1e9"}));
       const double n = 4000;
       double acc = 0, cnt = 0, C = 0;
       while (C < 30) {
@@ -150,8 +150,8 @@ TEST(ValidationT4, EnergyConservedOverTenMillionCollisions) {
   const char* box = "[box]\nlx=8.0\nly=8.0\n[particles]\nn=300\n[drive]\nshape='none'\n[collision]\nnormal_restitution=1.0\n"
                     "friction=0.0\n[init]\ntemperature=4.0\nrotational_temperature=1.0\n[run]\nduration=1e9\n";
   for (int rough = 0; rough <= 1; ++rough) {
-    std::vector<std::string> sets = {"run.sample_interval=1e9", "run.checkpoint_interval=0"};
-    if (rough) sets = {"run.sample_interval=1e9", "run.checkpoint_interval=0", "collision.tangential_restitution=1.0", "collision.friction=inf"};
+    std::vector<std::string> sets = {"run.sample_interval=1e9"};
+    if (rough) sets.insert(sets.end(), {"collision.tangential_restitution=1.0", "collision.friction=inf"});
     Simulation sim(params(box, sets));
     const double e0 = sim.total_energy();
     double tr = 0, rot = 0;

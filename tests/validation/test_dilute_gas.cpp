@@ -36,7 +36,7 @@ Gas run(const std::string& shape, double A, double S, std::uint64_t seed) {
                               "\n[collision]\nnormal_restitution=" + fmt(kE) +
                               "\nfriction=0.0\n[wall_collision]\nnormal_restitution=1.0\nfriction=0.0\n"
                               "[init]\nseed=" + std::to_string(seed) +
-                              "\n[run]\nduration=1e9\nsample_interval=1e9\ncheckpoint_interval=0\n[engine]\nneighbours='cells'\ncell_size=3.3\n");
+                              "\n[run]\nduration=1e9\nsample_interval=1e9\n[engine]\nneighbours='cells'\ncell_size=3.3\n");
   Simulation sim(p);
   // Relaxation: the energy's time is 3/((1 − e²) ω_c) ≈ 100 t_g at S = 25 (θ ≈ 130, ω_c ≈ 4√π n √θ
   // ≈ 0.16 per particle per t_g); 3000 t_g is 30 of them. Then 20000 t_g sampled every 0.731 t_g
