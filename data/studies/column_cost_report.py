@@ -11,22 +11,12 @@ import os
 import sys
 import tomllib
 
+from estimate_full_set import read_spec
+
 
 def main():
     root, spec = sys.argv[1], sys.argv[2]
-    with open(spec, "rb") as f:
-        s = tomllib.load(f)
-    st = s["set"]
-    flat = {}
-    for k, v in st.items():
-        if isinstance(v, dict):
-            flat.update({k + "." + kk: vv for kk, vv in v.items()})
-        else:
-            flat[k] = v
-    full_periods = flat["run.periods"] + flat.get("run.transient_periods", 0.0)
-    seeds = s["seeds"]
-    nseeds = len(seeds) if isinstance(seeds, list) else sum(
-        int(p.split("-")[1]) - int(p.split("-")[0]) + 1 if "-" in p else 1 for p in str(seeds).split(","))
+    _, nseeds, full_periods = read_spec(spec)
     rows = {}
     for summ in glob.glob(os.path.join(root, "*", "seed-*", "summary.json")):
         j = json.load(open(summ))

@@ -23,20 +23,29 @@ def flat(t, prefix=""):
     return out
 
 
-def main():
-    quick, spec = sys.argv[1], sys.argv[2]
-    with open(spec, "rb") as f:
+def seed_count(seeds):
+    """How many seeds a spec's `seeds` names: a list, one integer, or the text --seeds takes
+    ("1-10", "7", "1-3,9")."""
+    if isinstance(seeds, list):
+        return len(seeds)
+    if isinstance(seeds, int):
+        return 1
+    return sum(int(p.split("-")[1]) - int(p.split("-")[0]) + 1 if "-" in p else 1 for p in seeds.split(","))
+
+
+def read_spec(path):
+    """A sweep spec with its `set` and `grid` flattened to dotted keys, its seed count and each
+    run's periods (transient included)."""
+    with open(path, "rb") as f:
         s = tomllib.load(f)
     for sec in ("set", "grid"):
         s[sec] = flat(s.get(sec, {}))
-    seeds = s["seeds"]
-    if isinstance(seeds, list):
-        nseeds = len(seeds)
-    elif isinstance(seeds, int):
-        nseeds = 1
-    else:  # "1-10", "7", "1-3,9" (the text --seeds takes)
-        nseeds = sum(int(p.split("-")[1]) - int(p.split("-")[0]) + 1 if "-" in p else 1 for p in seeds.split(","))
-    full_periods = s["set"]["run.periods"] + s["set"].get("run.transient_periods", 0)
+    return s, seed_count(s["seeds"]), s["set"]["run.periods"] + s["set"].get("run.transient_periods", 0)
+
+
+def main():
+    quick, spec = sys.argv[1], sys.argv[2]
+    s, nseeds, full_periods = read_spec(spec)
     cost = {}  # (lx, S) -> core-seconds per period
     for summ in glob.glob(os.path.join(quick, "*", "seed-*", "summary.json")):
         j = json.load(open(summ))
