@@ -6,6 +6,7 @@ configure_file(src/default_config.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/d
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/data/configs/column.toml)
 
 add_library(lfo_sim
+  src/calendar.cpp
   src/config.cpp
   src/config_schema.cpp
   src/drive.cpp

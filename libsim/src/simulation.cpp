@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <string_view>
 #include <stdexcept>
 #include <string>
@@ -88,7 +89,13 @@ void Simulation::init(const ParticleStates& state, double t0) {
     stats_.heat_bin = p.output.profile_bin;
     stats_.heat_origin = heat_flux_origin(p);
   }
-  calendar_.reset(static_cast<std::uint32_t>(n) + kGlobalSlots);
+  // The calendar's structure follows N (calendar.hpp); LFO_CALENDAR = "tree" or "horizon" forces
+  // one (tests compare the two: the events' order, and so the bits, are the same).
+  const char* kind = std::getenv("LFO_CALENDAR");
+  calendar_kind_ = kind && std::string_view(kind) == "tree"      ? Calendar::Kind::tree
+                   : kind && std::string_view(kind) == "horizon" ? Calendar::Kind::horizon
+                                                                 : Calendar::Kind::automatic;
+  calendar_.reset(static_cast<std::uint32_t>(n) + kGlobalSlots, calendar_kind_);
   if (drive_.shape() == DriveShape::biparabolic) calendar_.set(kSegmentSlot, drive_.segment_start(segment_ + 1));
   // The sine floor has no segment events: with riding, its slot holds the riders' release times.
   if (drive_.shape() == DriveShape::sine && riding_on_) calendar_.set(kSegmentSlot, next_release_time(t0));
@@ -374,6 +381,12 @@ void Simulation::step() {
   }
   const std::uint32_t i = slot - kGlobalSlots;
   __builtin_prefetch(&k_[i]);  // every particle event reads it: load it with the partner's
+  // Look-ahead (the horizon calendar, N ≥ 2¹⁶, where each event's records miss the caches): the
+  // runner-up's records start loading now, an event before they are read. A hint only.
+  if (const std::uint32_t g = calendar_.next_guess(); g != kNoGuess && g >= kGlobalSlots) {
+    __builtin_prefetch(&book_[g - kGlobalSlots]);
+    __builtin_prefetch(&k_[g - kGlobalSlots]);
+  }
   const ParticleEvent ev = book_[i].ev;
   EventType type = ev.type;
   if (type == EventType::pair && ncoll_[ev.partner] != ev.partner_ncoll) type = EventType::invalid;

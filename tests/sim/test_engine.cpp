@@ -5,8 +5,10 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <numbers>
 #include <string>
+#include <utility>
 
 #include "fixtures.hpp"
 #include "lfo/base/hash.hpp"
@@ -261,6 +263,32 @@ TEST(EngineDeterminism, ArithmeticChecksumOfShortRuns) {
     std::printf("[figure] checksum %s: 0x%016llxull after %llu events\n", sets->back().c_str(),
                 static_cast<unsigned long long>(state_hash(sim)), static_cast<unsigned long long>(sim.statistics().events));
     EXPECT_EQ(state_hash(sim), expected) << sets->back();
+  }
+}
+
+TEST(EngineDeterminism, BothCalendarsGiveTheSameBits) {
+  // The tournament tree and the bounded-horizon queue (calendar.hpp) pop the same (time, slot)
+  // order, so a run is the same bit for bit whichever holds its events (LFO_CALENDAR forces one):
+  // the built-in column (the tree by default), a rough inelastic bulk of 5000 (the tree) and one of
+  // 70000 (the horizon queue by default, ~3 events per particle), each against the other kind.
+  auto run = [](const Params& p, const char* kind) {
+    if (kind) setenv("LFO_CALENDAR", kind, 1);
+    Simulation sim(p);
+    unsetenv("LFO_CALENDAR");
+    sim.run();
+    return std::pair{state_hash(sim), sim.statistics().events};
+  };
+  const std::string rough = "[collision]\nnormal_restitution=0.9\nfriction=0.2\n[run]\nduration=";
+  const std::vector<std::string> column{"run.periods=20", "run.transient_periods=0"};
+  const Params cases[] = {default_config(column),
+                          params(bulk_config_toml(5000, 0.4) + rough + "0.5\nsample_interval=0.5\n"),
+                          params(bulk_config_toml(70000, 0.4) + rough + "0.3\nsample_interval=0.3\n")};
+  for (const Params& p : cases) {
+    const auto [h_tree, n_tree] = run(p, "tree");
+    const auto [h_horizon, n_horizon] = run(p, "horizon");
+    EXPECT_GT(n_tree, 3 * static_cast<std::uint64_t>(p.particles.n)) << "a run long enough to roll the horizon's window";
+    EXPECT_EQ(n_tree, n_horizon) << p.particles.n << " particles";
+    EXPECT_EQ(h_tree, h_horizon) << p.particles.n << " particles";
   }
 }
 

@@ -184,7 +184,7 @@ void Simulation::restore_state(const io::SectionReader& r) {
   const std::size_t slots = k_.size() + kGlobalSlots;
   validate_restored(times);
   times.resize(slots);
-  calendar_.reset(static_cast<std::uint32_t>(slots));
+  calendar_.reset(static_cast<std::uint32_t>(slots), calendar_kind_);
   calendar_.assign(times);
 }
 

@@ -363,6 +363,7 @@ class Simulation {
   std::vector<std::uint32_t> added_;   ///< a rider's renewal's scratch: neighbours new to its list
 
   Calendar calendar_;
+  Calendar::Kind calendar_kind_ = Calendar::Kind::automatic;
   double now_ = 0.0;
   std::int64_t segment_ = 0;   ///< bi-parabolic half-period counter
   std::int64_t sample_k_ = 0;  ///< index of the next sample
