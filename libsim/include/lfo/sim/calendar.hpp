@@ -29,9 +29,9 @@ namespace lfo::sim {
 /// No guess at the next slot (Calendar::next_guess).
 inline constexpr std::uint32_t kNoGuess = std::numeric_limits<std::uint32_t>::max();
 
+/// The tournament tree (below 2¹⁶ slots): see the file's comment.
 class TournamentTree {
  public:
-
   /// `slots` slots, every time +inf.
   void reset(std::uint32_t slots) {
     leaves_ = 2;  // at least one match: the root is always an internal node
@@ -97,10 +97,9 @@ class TournamentTree {
   std::vector<Node> node_ = std::vector<Node>(2);  ///< internal nodes in heap order: root at 1, children of p at 2p and 2p + 1 (≥ leaves_: the leaves)
 };
 
-
+/// The bounded-horizon queue (from 2¹⁶ slots): see the file's comment.
 class HorizonQueue {
  public:
-
   /// `slots` slots, every time +inf.
   void reset(std::uint32_t slots);
   /// Replaces every slot's time at once (O(slots)); slots beyond `times` get +inf.
