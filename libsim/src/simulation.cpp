@@ -67,7 +67,6 @@ void Simulation::init(const ParticleStates& state, double t0) {
   k_.assign(n, Kinematics{});
   for (std::size_t i = 0; i < n; ++i) k_[i] = Kinematics{state.r[i], t0, state.v[i]};
   ncoll_.assign(n, 0);
-  t_last_.assign(n, -std::numeric_limits<double>::infinity());
   w_ = state.w;
   book_.assign(n, Book{});
   id_.resize(n);
@@ -77,6 +76,8 @@ void Simulation::init(const ParticleStates& state, double t0) {
   segment_ = drive_.moving() ? drive_.segment_index(t0) : 0;
   riding_on_ = p.engine.riding && lists_ && has_floor_;
   riding_.assign(n, 0);
+  clock_ = p.collision.t_c > 0.0 || p.wall_collision.t_c > 0.0 || riding_on_;
+  t_last_.assign(clock_ ? n : 0, -std::numeric_limits<double>::infinity());
   ride_.assign(riding_on_ ? n : 0, Vec3{});  // a rider's offset: only with riding (24 B per particle)
   n_riders_ = 0;
   ride_book_t_ = t0;
@@ -421,7 +422,7 @@ void Simulation::advance_particle(std::uint32_t i) {
 
 void Simulation::record_contact(std::uint32_t i, const Impulse& imp) {
   ++ncoll_[i];
-  t_last_[i] = now_;
+  if (clock_) t_last_[i] = now_;
   stats_.energy.dissipation += imp.dissipated;
   if (imp.sliding) ++stats_.sliding;
 }
@@ -440,7 +441,7 @@ void Simulation::process_pair(std::uint32_t i) {
     __builtin_prefetch(&R_[i]);  // the renewal-time prediction reads the list centres
     __builtin_prefetch(&R_[j]);
     calendar_.prefetch(j + kGlobalSlots);  // (i's: at the start of its prediction)
-    __builtin_prefetch(&t_last_[i]), __builtin_prefetch(&t_last_[j]);  // the TC test below
+    if (clock_) __builtin_prefetch(&t_last_[i]), __builtin_prefetch(&t_last_[j]);  // the TC test below
     prefetch_neighbours(j);
   }
   advance_particle(i);
@@ -454,7 +455,7 @@ void Simulation::collide_free_pair(std::uint32_t i, std::uint32_t j, bool predic
   const Vec3 n = (1.0 / dist) * rij;  // from j to i (physics.md §4.1)
   // TC model (physics.md §5): elastic if either partner collided less than t_c ago.
   const double tc = params_.collision.t_c;
-  const bool elastic = tc_elastic(now_, t_last_[i], tc) || tc_elastic(now_, t_last_[j], tc);
+  const bool elastic = clock_ && (tc_elastic(now_, t_last_[i], tc) || tc_elastic(now_, t_last_[j], tc));
   SphereVelocity si{k_[i].v, w_[i]}, sj{k_[j].v, w_[j]};
   const Impulse imp = collide_spheres(si, sj, n, kRadius, pair_law_, elastic, params_.collision.tc_tangential);
   if (!imp.approaching) {
@@ -468,7 +469,8 @@ void Simulation::collide_free_pair(std::uint32_t i, std::uint32_t j, bool predic
     tally_pair_heat(i, j, sphere_energy(si.v, si.w) - sphere_energy(k_[i].v, w_[i]), sphere_energy(sj.v, sj.w) - sphere_energy(k_[j].v, w_[j]));
   k_[i].v = si.v, w_[i] = si.w;
   k_[j].v = sj.v, w_[j] = sj.w;
-  const double ti = t_last_[i], tj = t_last_[j];  // (their previous collisions, for the caged rule)
+  constexpr double kLongAgo = -std::numeric_limits<double>::infinity();
+  const double ti = clock_ ? t_last_[i] : kLongAgo, tj = clock_ ? t_last_[j] : kLongAgo;  // (for the caged rule)
   record_contact(i, imp);
   record_contact(j, Impulse{});  // its dissipation is the pair's, counted once
   k_[i].last_partner = static_cast<std::int32_t>(j);
@@ -489,7 +491,7 @@ void Simulation::process_wall(std::uint32_t i, std::uint8_t face) {
   const bool floor = face == kFloorFace;
   advance_particle(i);
   const WallState w = wall();
-  const bool elastic = tc_elastic(now_, t_last_[i], params_.wall_collision.t_c);
+  const bool elastic = clock_ && tc_elastic(now_, t_last_[i], params_.wall_collision.t_c);
   SphereVelocity si{k_[i].v, w_[i]};
   const Impulse imp = collide_wall(si, wall_normal(face), Vec3{0.0, 0.0, w.v}, kRadius, wall_law_, elastic,
                                    params_.wall_collision.tc_tangential);
@@ -502,7 +504,7 @@ void Simulation::process_wall(std::uint32_t i, std::uint8_t face) {
     ++(floor ? stats_.floor_collisions : stats_.side_wall_collisions);
     if (elastic) ++stats_.tc_elastic;
   }
-  const double t_prev = t_last_[i];
+  const double t_prev = clock_ ? t_last_[i] : -std::numeric_limits<double>::infinity();
   record_contact(i, imp);
   k_[i].last_partner = floor ? kFloorPartner : kWallPartner - face;
   // Riding (docs/engine.md, "Riding"): at rest on the floor, the particle rides with it from here;

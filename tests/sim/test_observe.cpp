@@ -256,9 +256,23 @@ void resume_into(Simulation& sim, observe::Recorder& rec, const io::SectionWrite
 }
 }  // namespace
 
+namespace {
+void round_trip(const Params& p);
+}  // namespace
+
 TEST(Checkpoint, RoundTripContinuesBitForBit) {
-  // Save engine and recorder mid-run, restore into fresh objects, continue both: same bits.
-  const Params p = default_config(std::vector<std::string>{"run.periods=60", "run.transient_periods=10"});
+  // Save engine and recorder mid-run, restore into fresh objects, continue both: same bits. Also
+  // without the TC model and riding, where the engine keeps no TC clock (its checkpoint holds −inf).
+  for (const bool clock : {true, false}) {
+    SCOPED_TRACE(clock ? "with the TC clock" : "without the TC clock");
+    std::vector<std::string> sets{"run.periods=60", "run.transient_periods=10"};
+    if (!clock) sets.insert(sets.end(), {"collision.tc=0", "engine.riding=false"});
+    round_trip(default_config(sets));
+  }
+}
+
+namespace {
+void round_trip(const Params& p) {
   Halfway h(p);
   Simulation& a = h.sim;
   observe::Recorder& ra = h.rec;
@@ -280,6 +294,7 @@ TEST(Checkpoint, RoundTripContinuesBitForBit) {
   for (std::size_t k = 0; k < ra.series().z_cm().size(); ++k) ASSERT_EQ(ra.series().z_cm()[k], rb.series().z_cm()[k]) << k;
   for (std::size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a.position(i), b.position(i));
 }
+}  // namespace
 
 TEST(RunFolder, Hdf5LayoutReadsBack) {
   const Params p = default_config(std::vector<std::string>{"run.periods=20", "run.transient_periods=5"});

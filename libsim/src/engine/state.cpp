@@ -37,7 +37,7 @@ void Simulation::reorder() {
   for (std::uint32_t k = 0; k < n; ++k) times[k + kGlobalSlots] = calendar_.time(order[k] + kGlobalSlots);
   permute(k_);
   permute(ncoll_);
-  permute(t_last_);
+  if (clock_) permute(t_last_);
   permute(w_);
   permute(book_);
   permute(id_);
@@ -92,7 +92,9 @@ void Simulation::save_state(io::SectionWriter& w) const {
   w.put("engine.r", io::member_values(k_, &Kinematics::r)), w.put("engine.t", io::member_values(k_, &Kinematics::t));
   w.put("engine.v", io::member_values(k_, &Kinematics::v)), w.put("engine.last_partner", io::member_values(k_, &Kinematics::last_partner));
   w.put("engine.list_count", io::member_values(k_, &Kinematics::list_count));
-  w.put("engine.ncoll", ncoll_), w.put("engine.t_last", t_last_), w.put("engine.w", w_);
+  // Without a clock the checkpoint holds −inf for every particle (the same arrays either way).
+  w.put("engine.ncoll", ncoll_), w.put("engine.w", w_);
+  w.put("engine.t_last", clock_ ? t_last_ : std::vector<double>(k_.size(), -std::numeric_limits<double>::infinity()));
   for (auto [name, ev] : {std::pair{"engine.event", &Book::ev}, std::pair{"engine.event2", &Book::ev2}}) {
     const std::vector<ParticleEvent> e = io::member_values(book_, ev);
     std::vector<std::uint8_t> type, face;
@@ -183,6 +185,7 @@ void Simulation::restore_state(const io::SectionReader& r) {
   r.get("engine.calendar", times);
   const std::size_t slots = k_.size() + kGlobalSlots;
   validate_restored(times);
+  if (!clock_) std::vector<double>().swap(t_last_);  // (checked like the rest, then dropped: nothing reads it)
   times.resize(slots);
   calendar_.reset(static_cast<std::uint32_t>(slots), calendar_kind_);
   calendar_.assign(times);
@@ -197,7 +200,7 @@ void Simulation::validate_restored(const std::vector<double>& times) const {
   for (std::size_t m : {ncoll_.size(), t_last_.size(), w_.size(), book_.size(), id_.size(), slot_of_.size()})
     if (m != n) bad("an array of " + std::to_string(m) + " entries for " + std::to_string(n) + " particles");
   if (const std::string grid = grid_.validate(n); !grid.empty()) bad(grid);
-  // The calendar stores its leaves padded to a power of two.
+  // The calendar's tree stores its leaves padded to a power of two (its horizon queue does not).
   if (times.size() < n + kGlobalSlots || times.size() > 2 * (n + kGlobalSlots) + 64)
     bad("the calendar holds " + std::to_string(times.size()) + " slots");
   if (!(std::isfinite(now_) && now_ >= 0) || segment_ < 0 || sample_k_ < 0 || sample_k_ > params_.derived.samples + 1)

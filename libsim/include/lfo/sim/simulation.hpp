@@ -305,8 +305,11 @@ class Simulation {
   /// loop. 32 bits: a stale event would pass only if its partner collided exactly 2³² times
   /// before it was popped.
   std::vector<std::uint32_t> ncoll_;
-  /// TC clock (physics.md §5): time of each particle's last collision.
+  /// TC clock (physics.md §5): time of each particle's last collision. Kept only when something
+  /// reads it (clock_: t_c > 0 for pairs or walls, or riding, whose caged rule asks whether a
+  /// collision came at the same instant); empty otherwise, and −inf in checkpoints.
   std::vector<double> t_last_;
+  bool clock_ = true;
   std::vector<Vec3> w_;
   std::vector<std::uint32_t> id_, slot_of_;
   std::uint64_t next_reorder_ = 0;  ///< pair-collision count of the next renumbering
