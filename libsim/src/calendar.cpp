@@ -95,27 +95,27 @@ void HorizonQueue::roll() {
     rebuild();
     return;
   }
-  base_ += static_cast<double>(bins_) / inv_width_;
+  const double span = static_cast<double>(bins_) / inv_width_;
+  base_ += span;
   cur_ = 0;
-  heap_limit_ = static_cast<std::size_t>(-1), chunk_limit_ = static_cast<std::uint32_t>(-1);
-  const double end = base_ + static_cast<double>(bins_) / inv_width_;
-  bool near = false;
-  for (std::uint32_t s = 0, n = static_cast<std::uint32_t>(time_.size()); s < n; ++s)
-    if (const double t = time_[s]; t < end) insert(s, t), near = true;
-  if (!near) {
+  if (!file_before(base_ + span)) {
     rebuild();  // nothing in the next window (a lull): start the window at the earliest time
     return;
   }
-  set_limits();
   if (heap_.empty()) advance();  // the first bins may be empty: on to the first filled one
 }
 
-void HorizonQueue::set_limits() {
+bool HorizonQueue::file_before(double end) {
+  heap_limit_ = static_cast<std::size_t>(-1), chunk_limit_ = static_cast<std::uint32_t>(-1);
+  bool any = false;
+  const auto slots = static_cast<std::uint32_t>(time_.size());
+  for (std::uint32_t s = 0; s < slots; ++s)
+    if (const double t = time_[s]; t < end) insert(s, t), any = true;
   // At least as many pushes and appends again before the next rebuild (no thrashing), so its
   // O(slots) cost is amortised over O(slots) updates.
-  const auto slots = static_cast<std::uint32_t>(time_.size());
   heap_limit_ = std::max<std::size_t>(64 + slots / 4, 2 * heap_.size() + 64);
   chunk_limit_ = std::max<std::uint32_t>(16 + slots / (2 * kChunk) + bins_ / 2, 2 * chunks_used_ + 16);
+  return any;
 }
 
 void HorizonQueue::rebuild() {
@@ -147,13 +147,8 @@ void HorizonQueue::rebuild() {
     inv_width_ = span > 0.0 && std::isfinite(static_cast<double>(bins_) / span) ? static_cast<double>(bins_) / span : 0.0;
     first_.assign(bins_, -1), last_.assign(bins_, -1);
   }
-  // File every slot without the limits' checks, then set the limits from what was filed.
   drained_ = 0;
-  heap_limit_ = static_cast<std::size_t>(-1), chunk_limit_ = static_cast<std::uint32_t>(-1);
-  if (!idle_)
-    for (std::uint32_t s = 0; s < slots; ++s)
-      if (time_[s] < kInf) insert(s, time_[s]);
-  set_limits();
+  file_before(kInf);
 }
 
 }  // namespace lfo::sim

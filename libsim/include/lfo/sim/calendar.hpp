@@ -151,7 +151,7 @@ class HorizonQueue {
 
   bool live(const Entry& e) const { return time_[e.slot] == e.t; }
   /// Files a live entry: on the heap if its bin is the current one or earlier, in its bin if that
-  /// lies in the window, nowhere if beyond it (the rebuild finds it from time_).
+  /// lies in the window, nowhere if beyond it (the next window's filing finds it in time_).
   void insert(std::uint32_t slot, double t) {
     const double x = (t - base_) * inv_width_;  // the bin's index, as a real number
     if (!(x >= static_cast<double>(cur_ + 1))) {
@@ -177,7 +177,9 @@ class HorizonQueue {
   /// The next window, when this one has run out: it starts where this one ended, with the same
   /// bins (one pass over the slots' times); rebuild() instead when the bins' load was far off.
   void roll();
-  void set_limits();
+  /// Files every slot whose time is before `end` (the limits' checks off), then sets the limits
+  /// from what was filed. Returns whether any was.
+  bool file_before(double end);
   std::int32_t new_chunk();
 
   std::vector<double> time_ = std::vector<double>(1, kInf);  ///< each slot's time (the truth)
@@ -195,7 +197,6 @@ class HorizonQueue {
   bool idle_ = true;               ///< no finite time since the last rebuild found none
   std::uint64_t drained_ = 0;      ///< entries taken from the bins in this window (its load)
 };
-
 
 /// The calendar the engine uses: the tree below kHorizonSlots slots (everything is in cache and
 /// its matches are cheaper than the heap's), the horizon queue from there (docs/performance.md,
@@ -228,7 +229,6 @@ class Calendar {
   /// Every slot's time (the tree's padding leaves beyond the slots in use included, +inf).
   const std::vector<double>& times() const { return horizon_ ? queue_.times() : tree_.times(); }
   std::size_t memory_bytes() const { return horizon_ ? queue_.memory_bytes() : tree_.memory_bytes(); }
-  bool horizon() const { return horizon_; }
 
  private:
   bool horizon_ = false;
